@@ -1,0 +1,27 @@
+// rpn list: the registered tasks and domains.
+
+#include <cstdio>
+
+#include "commands.h"
+#include "flags.h"
+
+namespace rpn::cli {
+
+int cmd_list(const Context& ctx) {
+  FlagParser parser("list", "", "List the tasks (for --task) and domains (for --domain).");
+  auto flags = parser.parse(ctx.args);
+  if (!flags.ok()) return report_error("list", flags.error());
+  if (flags->help_requested()) {
+    std::printf("%s", parser.help().c_str());
+    return kExitOk;
+  }
+  std::printf("tasks:\n");
+  for (const auto& t : ctx.tasks.tasks()) {
+    std::printf("  %-16s %-9s %s\n", t.name.c_str(), t.domain.c_str(), t.description.c_str());
+  }
+  std::printf("domains: %s\n", ctx.tasks.domain_names().c_str());
+  std::printf("models: rpn, ss-only, rp-only, e2e\n");
+  return kExitOk;
+}
+
+}  // namespace rpn::cli

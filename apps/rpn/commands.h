@@ -1,0 +1,41 @@
+#pragma once
+// The rpn subcommands. Each lives in its own cmd_<name>.cc and is listed once in commands.cc.
+// Exit codes (docs/cli.md): 0 ok, 1 runtime failure, 2 usage or input error, 70 internal error.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rpn/base/result.h"
+#include "rpn/envs/task_registry.h"
+
+namespace rpn::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;   // the job ran and failed (I/O error, disk full)
+inline constexpr int kExitUsage = 2;     // bad flag, malformed goal, unknown task, bad file
+inline constexpr int kExitInternal = 70; // a bug: an internal check failed
+
+struct Context {
+  std::vector<std::string> args;  // after the subcommand name
+  std::string command_line;       // the whole invocation, for provenance
+  const envs::TaskRegistry& tasks;
+};
+
+// Prints "rpn <command>: <message>" on one line to stderr and returns `code`.
+int report_error(std::string_view command, const Error& error, int code = kExitUsage);
+
+struct Command {
+  std::string name;
+  std::string summary;
+  int (*run)(const Context&);
+};
+
+// All subcommands, in the order `rpn --help` lists them.
+const std::vector<Command>& all_commands();
+
+int cmd_goal(const Context& ctx);
+int cmd_list(const Context& ctx);
+int cmd_bench(const Context& ctx);
+
+}  // namespace rpn::cli

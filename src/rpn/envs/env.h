@@ -1,0 +1,101 @@
+#pragma once
+// The Env seam: what the planner, the expert and the dataset recorder act on. A domain module
+// (envs/grid, envs/kitchen) implements it; nothing above envs/ knows which domain it drives.
+//
+// One Env object is reused across episodes: reset(seed) draws a fresh instance (task draw and
+// layout, G6) from that seed alone, so episode i is the same whichever worker runs it.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "rpn/base/image.h"
+#include "rpn/symbolic/domain.h"
+#include "rpn/symbolic/goal.h"
+
+namespace rpn::envs {
+
+// A task instance as the problem generators give it (learning.md 3.1): the final goal, the
+// expert's ordered intermediate steps (the last step is the goal itself) and extra ordered
+// dependency pairs (first depends on second). Atom order inside a step is the task's order.
+struct Problem {
+  std::vector<symbolic::Atom> goal;
+  std::vector<std::vector<symbolic::Atom>> steps;
+  std::vector<std::pair<symbolic::Atom, symbolic::Atom>> dependencies;
+};
+
+// Outcome of running a controller macro on a subgoal (grid.md 7.3, kitchen.md 3.2).
+enum class MacroStatus : uint8_t {
+  kOk,                 // executed to completion (the subgoal may still not hold)
+  kControllerFailure,  // the paper's "Controller": no path / no placement
+  kBadGoal,            // the subgoal has no form the controller accepts
+};
+
+struct MacroOutcome {
+  MacroStatus status = MacroStatus::kOk;
+  int primitive_actions = 0;  // actions executed
+  std::string detail;         // why, for traces ("no pose facing key_red is reachable")
+};
+
+// The network-facing observation: grid (N x F) 0/1 feature rows; kitchen (N x 24 x 24 x 3)
+// RGB crops.
+struct Observation {
+  std::vector<int64_t> shape;
+  std::vector<uint8_t> data;  // row-major, prod(shape) entries
+};
+
+// A named per-step array recorded in datasets besides the observation, e.g. the grid's
+// "grid_state" (W x H x 3) uint8 or the kitchen's "boxes" (N x 4).
+struct NamedArray {
+  std::string name;
+  std::vector<int64_t> shape;
+  std::vector<float> data;  // stored as the dtype the dataset layer chooses per name
+};
+
+// Called with the env in the state *before* each primitive action, and the action id.
+using BeforeActionHook = std::function<void(int action)>;
+
+struct TaskInfo {
+  std::string name;         // "doorkey-d6", "kitchen-i3-d2"
+  std::string domain;       // "doorkey", "roomgoal", "kitchen"
+  std::string description;  // one line for `rpn list`
+  int max_planner_calls = 100;  // episode limit (G4: grid 100; K7: kitchen 10 x I)
+};
+
+class Env {
+ public:
+  virtual ~Env() = default;
+
+  virtual const TaskInfo& task() const = 0;
+  virtual const symbolic::DomainPtr& domain() const = 0;
+
+  // Draws a fresh instance from `seed` and returns its problem (valid until the next reset).
+  virtual const Problem& reset(uint64_t seed) = 0;
+  virtual const Problem& problem() const = 0;
+
+  virtual symbolic::SymbolicState symbolic_state() const = 0;  // (E x P) 0/1
+  virtual Observation observe() const = 0;
+  virtual std::vector<NamedArray> extras() const { return {}; }
+
+  // Runs the domain's controller on `subgoal` to completion (no replanning inside, G4).
+  virtual MacroOutcome execute(const symbolic::Goal& subgoal,
+                               const BeforeActionHook& before_action = {}) = 0;
+
+  // Primitive action names (dataset `actions` are indices into this) and the end-of-sequence one.
+  virtual std::span<const std::string> action_names() const = 0;
+  virtual int done_action() const = 0;
+
+  // Viewable state: an ASCII picture and an RGB image.
+  virtual std::string render_text() const = 0;
+  virtual Image render_image() const = 0;
+
+  bool holds(const symbolic::Goal& goal) const {
+    return goal.holds(symbolic_state(), *domain());
+  }
+};
+
+}  // namespace rpn::envs

@@ -1,0 +1,1 @@
+# owned by the module's author; filled in as the module lands

@@ -1,0 +1,16 @@
+add_library(rpn_test_main STATIC test_main.cc)
+target_link_libraries(rpn_test_main PUBLIC GTest::gtest GTest::gmock)
+
+# One subdirectory per module, mirroring src/rpn/.
+add_subdirectory(base)
+add_subdirectory(symbolic)
+add_subdirectory(graph)
+add_subdirectory(envs)
+add_subdirectory(data)
+add_subdirectory(planning)
+add_subdirectory(eval)
+add_subdirectory(cli)
+if(RPN_WITH_TORCH)
+  add_subdirectory(models)
+  add_subdirectory(train)
+endif()
