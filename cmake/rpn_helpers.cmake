@@ -35,6 +35,11 @@ function(rpn_add_test name)
     set(ARG_TIMEOUT 300)
   endif()
   add_test(NAME ${name} COMMAND ${name})
+  set(env "RPN_SOURCE_DIR=${PROJECT_SOURCE_DIR};RPN_BINARY_DIR=${PROJECT_BINARY_DIR};OMP_NUM_THREADS=1")
+  if(RPN_SANITIZE)
+    # Debian's libhdf5 1.10 leaks inside the library on corrupt files; suppress only that.
+    list(APPEND env "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/fuzz/lsan.supp")
+  endif()
   set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
-    ENVIRONMENT "RPN_SOURCE_DIR=${PROJECT_SOURCE_DIR};RPN_BINARY_DIR=${PROJECT_BINARY_DIR};OMP_NUM_THREADS=1")
+    ENVIRONMENT "${env}")
 endfunction()

@@ -1,1 +1,3 @@
-# owned by the module's author; filled in as the module lands
+rpn_add_library(rpn_graph
+  SOURCES digraph.cc
+  DEPS rpn_base)

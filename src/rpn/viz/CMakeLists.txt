@@ -1,1 +1,4 @@
-# owned by the module's author; filled in as the module lands
+rpn_add_library(rpn_viz
+  SOURCES png.cc gif.cc raster.cc report.cc
+  DEPS rpn_base
+  PRIVATE_DEPS PNG::PNG ZLIB::ZLIB)
