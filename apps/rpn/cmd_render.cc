@@ -1,0 +1,149 @@
+// rpn render: draw one instance of a task (from its seed) as ASCII on stdout and, with --out, as
+// a PNG. Works for any registered task through the Env seam (render_text / render_image); the
+// grid part prints the goal, the expert's steps and the ASCII map of grid.md 5.4.
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <string>
+
+#include "commands.h"
+#include "flags.h"
+#include "rpn/envs/expert.h"
+#include "rpn/symbolic/goal_text.h"
+#include "rpn/viz/gif.h"
+#include "rpn/viz/png.h"
+#include "rpn/viz/raster.h"
+
+namespace rpn::cli {
+
+namespace {
+
+std::string atoms_text(const symbolic::Domain& d, const std::vector<symbolic::Atom>& atoms) {
+  std::string s;
+  for (const auto& a : atoms) s += (s.empty() ? "" : " & ") + symbolic::format_atom(d, a);
+  return s;
+}
+
+// Image-crop observations (kitchen: N x 24 x 24 x 3) as a labelled contact sheet, x4, 6 columns.
+bool is_crop_observation(const envs::Observation& obs) {
+  return obs.shape.size() == 4 && obs.shape[3] == 3 && obs.shape[1] > 0 && obs.shape[2] > 0;
+}
+
+Image contact_sheet(const envs::Observation& obs, const symbolic::Domain& d) {
+  const int n = static_cast<int>(obs.shape[0]), h = static_cast<int>(obs.shape[1]),
+            w = static_cast<int>(obs.shape[2]);
+  std::vector<Image> cells;
+  for (int i = 0; i < n; ++i) {
+    Image crop(w, h);
+    const size_t off = static_cast<size_t>(i) * h * w * 3;
+    std::copy(obs.data.begin() + static_cast<std::ptrdiff_t>(off),
+              obs.data.begin() + static_cast<std::ptrdiff_t>(off + static_cast<size_t>(h) * w * 3),
+              crop.rgb.begin());
+    const Image big = viz::scale_nearest(crop, 4);
+    Image cell = viz::filled(big.width, big.height + 12, viz::kWhite);
+    viz::blit(cell, big, 0, 12);
+    viz::draw_text(cell, 1, 2, d.object(i).name, viz::kBlack);
+    cells.push_back(std::move(cell));
+  }
+  return viz::tile(cells, 6, 4);
+}
+
+// "scene.png" -> "scene-crops.png" / "scene.gif".
+std::string sibling(const std::string& out, const std::string& suffix, const std::string& ext) {
+  const auto dot = out.rfind('.');
+  const auto slash = out.rfind('/');
+  const std::string stem = (dot != std::string::npos && (slash == std::string::npos || dot > slash))
+                               ? out.substr(0, dot)
+                               : out;
+  return stem + suffix + ext;
+}
+
+}  // namespace
+
+int cmd_render(const Context& ctx) {
+  FlagParser parser(
+      "render", "--task NAME [--seed S] [--out FILE.png] [--expert]",
+      "Draw the instance that --seed gives for a task: the goal, the expert's\n"
+      "intermediate steps and a text picture on stdout; with --out also an RGB PNG.\n"
+      "--expert runs the expert first and draws the final state. For image-crop observations\n"
+      "(kitchen) --out also writes OUT-crops.png, a contact sheet of the object crops,\n"
+      "and --episode writes OUT.gif, the expert solving the task (one frame per action).");
+  parser.value("task", "a task from 'rpn list'")
+      .value("seed", "instance seed (reset(seed))", "0")
+      .value("out", "PNG file to write")
+      .toggle("expert", "run the expert, then draw the final state")
+      .toggle("episode", "with --out: an animated GIF of the expert's episode (OUT.gif)");
+  auto flags = parser.parse(ctx.args);
+  if (!flags.ok()) return report_error("render", flags.error());
+  if (flags->help_requested()) {
+    std::printf("%s", parser.help().c_str());
+    return kExitOk;
+  }
+  auto task = flags->require("task");
+  if (!task.ok()) return report_error("render", task.error());
+  auto seed = flags->get_int("seed", 0, INT64_MAX);
+  if (!seed.ok()) return report_error("render", seed.error());
+  auto env = ctx.tasks.make(*task);
+  if (!env.ok()) return report_error("render", env.error());
+  envs::Env& e = **env;
+  const envs::Problem& problem = e.reset(static_cast<uint64_t>(*seed));
+  const symbolic::Domain& d = *e.domain();
+
+  std::printf("task %s  seed %lld\n", task->c_str(), static_cast<long long>(*seed));
+  std::printf("goal: %s\n", atoms_text(d, problem.goal).c_str());
+  for (size_t i = 0; i < problem.steps.size(); ++i) {
+    std::printf("  step %zu: %s\n", i + 1, atoms_text(d, problem.steps[i]).c_str());
+  }
+  if (flags->has("episode") && !flags->has("out")) {
+    return report_error("render", Error{"--episode needs --out"});
+  }
+  // Frames before each primitive action plus the final state (--episode); the initial crops.
+  std::vector<Image> frames;
+  const bool crops = is_crop_observation(e.observe());
+  const Image crop_sheet = crops ? contact_sheet(e.observe(), d) : Image();
+  if (flags->has("episode")) {
+    // The first expert-solvable instance from --seed (the draw rpn generate makes, K5).
+    auto inst = envs::draw_solvable(e, static_cast<uint64_t>(*seed), 100);
+    if (!inst.ok()) return report_error("render", inst.error(), kExitFailure);
+    const envs::ExpertResult r =
+        envs::run_expert(e, [&](int, int) { frames.push_back(e.render_image()); });
+    frames.push_back(e.render_image());
+    std::printf(
+        "episode: instance seed %llu (%d unsolvable redrawn): %s, %d primitive actions, "
+        "%d macros%s%s\n",
+        static_cast<unsigned long long>(inst->seed), inst->rejected,
+        envs::expert_status_name(r.status), r.primitive_actions, r.macros, r.ok() ? "" : ": ",
+        r.reason.c_str());
+    e.reset(static_cast<uint64_t>(*seed));
+  }
+  if (flags->has("expert")) {
+    const envs::ExpertResult r = envs::run_expert(e);
+    std::printf("expert: %s, %d primitive actions, %d macros%s%s\n",
+                envs::expert_status_name(r.status), r.primitive_actions, r.macros,
+                r.ok() ? "" : ": ", r.reason.c_str());
+  }
+  std::printf("%s", e.render_text().c_str());
+  if (flags->has("out")) {
+    const std::string out = *flags->get("out");
+    const Status st = viz::write_png(e.render_image(), out);
+    if (!st.ok()) return report_error("render", st.error());  // a bad --out path: exit 2
+    std::printf("wrote %s\n", out.c_str());
+    if (crops) {
+      const std::string sheet = sibling(out, "-crops", ".png");
+      const Status cs = viz::write_png(crop_sheet, sheet);
+      if (!cs.ok()) return report_error("render", cs.error());
+      std::printf("wrote %s (%lld object crops of the initial state)\n", sheet.c_str(),
+                  static_cast<long long>(e.observe().shape[0]));
+    }
+    if (!frames.empty()) {
+      const std::string gif = sibling(out, "", ".gif");
+      const Status gs = viz::write_gif(frames, 40, gif);
+      if (!gs.ok()) return report_error("render", gs.error());
+      std::printf("wrote %s (%zu frames)\n", gif.c_str(), frames.size());
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace rpn::cli
