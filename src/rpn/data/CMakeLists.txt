@@ -1,1 +1,4 @@
-# owned by the module's author; filled in as the module lands
+rpn_add_library(rpn_data
+  SOURCES labels.cc recorder.cc dataset.cc generate.cc
+  DEPS rpn_envs
+  PRIVATE_DEPS HDF5::HDF5)

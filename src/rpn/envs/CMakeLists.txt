@@ -1,3 +1,3 @@
 rpn_add_library(rpn_envs
-  SOURCES task_registry.cc
+  SOURCES task_registry.cc expert.cc
   DEPS rpn_symbolic)

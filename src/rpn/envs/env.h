@@ -81,6 +81,11 @@ class Env {
   virtual Observation observe() const = 0;
   virtual std::vector<NamedArray> extras() const { return {}; }
 
+  // Controller fidelity: teleport = skip motion planning (kitchen K3, for fast dataset
+  // generation; grasp and placement poses are still collision-checked). Domains whose
+  // controllers do not plan motions ignore it.
+  virtual void set_teleport(bool /*teleport*/) {}
+
   // Runs the domain's controller on `subgoal` to completion (no replanning inside, G4).
   virtual MacroOutcome execute(const symbolic::Goal& subgoal,
                                const BeforeActionHook& before_action = {}) = 0;

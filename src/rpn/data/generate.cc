@@ -1,0 +1,256 @@
+#include "rpn/data/generate.h"
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "rpn/base/progress.h"
+#include "rpn/base/provenance.h"
+#include "rpn/base/rng.h"
+#include "rpn/base/timer.h"
+#include "rpn/data/dataset.h"
+#include "rpn/data/recorder.h"
+
+namespace rpn::data {
+
+Status GenerateOptions::validate() const {
+  if (task.empty()) return Error{"--task is required"};
+  if (demos < 1 || demos > 100'000'000) {
+    return Error{fmt::format("--demos must be in [1, 100000000], got {}", demos)};
+  }
+  if (workers < 1 || workers > 256) {
+    return Error{fmt::format("--workers must be in [1, 256], got {}", workers)};
+  }
+  if (shard_size < 1) return Error{fmt::format("--shard-size must be >= 1, got {}", shard_size)};
+  if (max_tries < 1) return Error{fmt::format("--max-tries must be >= 1, got {}", max_tries)};
+  if (out.empty()) return Error{"--out is required"};
+  return ok_status();
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Shard {
+  int index = 0;
+  int64_t first = 0;  // first demonstration
+  int64_t count = 0;
+  fs::path path;
+  std::string config;  // generator_config of the shard file
+};
+
+std::string shard_config(const GenerateOptions& o, const Shard& s) {
+  nlohmann::json j = {{"task", o.task},       {"seed", o.seed},           {"first_demo", s.first},
+                      {"num_demos", s.count}, {"max_tries", o.max_tries}, {"shard", s.index}};
+  if (o.teleport) j["teleport"] = true;
+  return j.dump();
+}
+
+std::string dataset_config(const GenerateOptions& o) {
+  nlohmann::json j = {{"task", o.task},
+                      {"demos", o.demos},
+                      {"seed", o.seed},
+                      {"shard_size", o.shard_size},
+                      {"max_tries", o.max_tries},
+                      {"demo_seed", "derive_seed(seed, \"demo\", i)"},
+                      {"retry_seed", "derive_seed(demo_seed, \"retry\", t) for attempt t >= 1"}};
+  if (o.teleport) j["teleport"] = true;
+  return j.dump();
+}
+
+// The dataset-level attributes for a task, from one of its envs.
+DatasetInfo task_info(envs::Env& env, const GenerateOptions& o) {
+  DatasetInfo info;
+  info.task = env.task().name;
+  info.domain = env.task().domain;
+  info.num_objects = env.domain()->num_objects();
+  info.num_entities = env.domain()->num_entities();
+  info.num_predicates = env.domain()->num_predicates();
+  env.reset(derive_seed(o.seed, "demo", 0));
+  info.observation_shape = env.observe().shape;
+  for (const auto& a : env.action_names()) info.action_names.push_back(a);
+  info.done_action = env.done_action();
+  info.seed = o.seed;
+  info.git_revision = git_revision();
+  return info;
+}
+
+// A finished shard of an earlier run is reused when its attributes match this run exactly.
+bool reusable(const Shard& s, const DatasetInfo& want) {
+  std::error_code ec;
+  if (!fs::is_regular_file(s.path, ec)) return false;
+  auto info = read_dataset_info(s.path);
+  if (!info.ok()) return false;
+  DatasetInfo w = want;
+  w.generator_config = s.config;
+  return *info == w;
+}
+
+// `d` is the worker's buffer, reused across shards (keeps its capacity).
+Status generate_shard(envs::Env& env, const GenerateOptions& o, const DatasetInfo& base,
+                      const Shard& s, const std::atomic<bool>& stop, Progress& progress,
+                      Dataset& d) {
+  d.clear();
+  d.info = base;
+  d.info.generator_config = s.config;
+  for (int64_t i = s.first; i < s.first + s.count; ++i) {
+    if (stop.load()) return ok_status();
+    DemoOptions demo{.max_tries = o.max_tries};
+    auto ep = record_demonstration(env, derive_seed(o.seed, "demo", static_cast<uint64_t>(i)),
+                                   static_cast<int>(i), demo);
+    if (!ep.ok()) return ep.error();
+    d.append(*ep);
+    progress.advance();
+  }
+  return write_dataset(s.path, d, WriteOptions{.compress = false});
+}
+
+}  // namespace
+
+Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
+                                       const GenerateOptions& o) {
+  RPN_RETURN_IF_ERROR(o.validate());
+  Stopwatch wall;
+  const double cpu0 = process_cpu_seconds();
+  if (registry.find(o.task) == nullptr) {
+    return Error{fmt::format("unknown task '{}' (valid: {})", o.task, registry.names())};
+  }
+  std::error_code ec;
+  if (fs::is_directory(o.out, ec)) return Error{fmt::format("{} is a directory", o.out.string())};
+  if (fs::exists(o.out, ec) && !o.force) {
+    return Error{fmt::format("{} exists (use --force to overwrite)", o.out.string())};
+  }
+
+  // The parts directory next to the output; creating it checks that the location is writable.
+  const fs::path parts = fs::path(o.out.string() + ".parts");
+  if (o.force) fs::remove_all(parts, ec);
+  fs::create_directories(parts, ec);
+  if (ec || !fs::is_directory(parts)) {
+    return Error{
+        fmt::format("cannot create {}: {}", parts.string(), ec ? ec.message() : "not a directory")};
+  }
+  {
+    const fs::path probe = parts / ".probe";
+    std::FILE* f = std::fopen(probe.c_str(), "w");
+    if (f == nullptr) return Error{fmt::format("{} is not writable", parts.string())};
+    std::fclose(f);
+    fs::remove(probe, ec);
+  }
+  // Temporaries of an interrupted run (shard files are written to a sibling, then renamed).
+  for (const auto& entry : fs::directory_iterator(parts, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("shard-", 0) != 0 || entry.path().extension() != ".h5") {
+      fs::remove(entry.path(), ec);
+    }
+  }
+
+  auto first_env = registry.make(o.task);
+  if (!first_env.ok()) return first_env.error();
+  (*first_env)->set_teleport(o.teleport);
+  const DatasetInfo base = task_info(**first_env, o);
+
+  // Fixed shards; finished ones from an earlier run are kept.
+  std::vector<Shard> shards;
+  for (int64_t first = 0, k = 0; first < o.demos; first += o.shard_size, ++k) {
+    Shard s;
+    s.index = static_cast<int>(k);
+    s.first = first;
+    s.count = std::min<int64_t>(o.shard_size, o.demos - first);
+    s.path = parts / fmt::format("shard-{:05d}.h5", k);
+    s.config = shard_config(o, s);
+    shards.push_back(std::move(s));
+  }
+  Progress progress("generate", o.demos, o.quiet);
+  std::vector<const Shard*> todo;
+  GenerateStats stats;
+  stats.shards = static_cast<int>(shards.size());
+  for (const Shard& s : shards) {
+    if (reusable(s, base)) {
+      ++stats.shards_reused;
+      progress.advance(s.count);
+    } else {
+      todo.push_back(&s);
+    }
+  }
+
+  // Workers pull shards in order; the first error stops them all.
+  std::atomic<size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mu;
+  std::optional<Error> failure;
+  auto worker = [&](std::unique_ptr<envs::Env> env) {
+    if (!env) {
+      auto made = registry.make(o.task);
+      if (!made.ok()) {
+        std::lock_guard lock(mu);
+        if (!failure) failure = made.error();
+        stop = true;
+        return;
+      }
+      env = std::move(*made);
+      env->set_teleport(o.teleport);
+    }
+    Dataset buffer;
+    for (size_t k = next++; k < todo.size() && !stop.load(); k = next++) {
+      Status st = generate_shard(*env, o, base, *todo[k], stop, progress, buffer);
+      if (!st.ok()) {
+        std::lock_guard lock(mu);
+        if (!failure) failure = st.error();
+        stop = true;
+      }
+    }
+  };
+  const int nthreads =
+      static_cast<int>(std::min<size_t>(static_cast<size_t>(o.workers), todo.size()));
+  if (nthreads == 1) {
+    worker(std::move(*first_env));
+  } else if (nthreads > 1) {
+    std::vector<std::thread> threads;
+    threads.emplace_back(worker, std::move(*first_env));
+    for (int t = 1; t < nthreads; ++t) threads.emplace_back(worker, nullptr);
+    for (auto& t : threads) t.join();
+  }
+  if (failure) {
+    fs::remove(parts, ec);  // only when empty: finished shards stay for a rerun
+    return *failure;
+  }
+  progress.finish();
+
+  // Merge in shard order, one shard in memory at a time, into a file sized up front.
+  DatasetSizes total;
+  for (const Shard& s : shards) {
+    auto z = read_dataset_sizes(s.path);
+    if (!z.ok()) return z.error();
+    total += *z;
+  }
+  DatasetInfo info = base;
+  info.generator_config = dataset_config(o);
+  std::unique_ptr<DatasetWriter> writer;
+  Dataset d;  // one shard at a time, capacity reused
+  for (const Shard& s : shards) {
+    RPN_RETURN_IF_ERROR(read_dataset_into(s.path, &d));
+    if (!writer) {
+      auto w = DatasetWriter::create(o.out, info, total, d.extra_specs());
+      if (!w.ok()) return w.error();
+      writer = std::move(*w);
+    }
+    RPN_RETURN_IF_ERROR(writer->append(d));
+    for (int32_t r : d.episode_rejected) stats.rejected += r;
+  }
+  RPN_RETURN_IF_ERROR(writer->finish());
+  fs::remove_all(parts, ec);
+
+  stats.demos = total.episodes;
+  stats.steps = total.steps;
+  stats.actions = total.steps - total.episodes;
+  stats.wall_seconds = wall.seconds();
+  stats.cpu_seconds = process_cpu_seconds() - cpu0;
+  return stats;
+}
+
+}  // namespace rpn::data

@@ -1,0 +1,76 @@
+// `rpn generate` end to end: the same bytes for 1, 2 and 3 workers on doorkey-d2, the summary
+// line, and one-line errors with exit code 2 for bad input.
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "cli/cli_util.h"
+#include "rpn/base/hash.h"
+#include "rpn/data/dataset.h"
+
+namespace rpn::testing {
+namespace {
+
+TEST(CliGenerate, WorkersGiveIdenticalFiles) {
+  TempDir tmp;
+  std::vector<std::string> hashes;
+  for (const char* w : {"1", "2", "3"}) {
+    const std::string out = (tmp / fmt::format("w{}.h5", w)).string();
+    auto r = run_rpn({"generate", "--task", "doorkey-d2", "--demos", "120", "--seed", "7",
+                      "--workers", w, "--shard-size", "25", "--out", out, "--quiet"},
+                     tmp);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("120 demos"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("mean actions per demo"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("rejected instances"), std::string::npos) << r.out;
+    hashes.push_back(*sha256_file(out));
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
+  EXPECT_EQ(hashes[0], hashes[2]);
+  auto d = data::read_dataset(tmp / "w1.h5");
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  EXPECT_EQ(d->num_episodes(), 120);
+  EXPECT_EQ(d->info.observation_shape, (std::vector<int64_t>{12, 69}));
+  EXPECT_EQ(d->info.num_entities, 12);
+  ASSERT_EQ(d->extras.size(), 1u);
+  EXPECT_EQ(d->extras[0].name, "grid_state");
+  EXPECT_EQ(d->extras[0].shape, (std::vector<int64_t>{11, 11, 3}));
+}
+
+TEST(CliGenerate, BadInputIsOneLineAndExitTwo) {
+  TempDir tmp;
+  const std::string out = (tmp / "a.h5").string();
+  const std::vector<std::vector<std::string>> cases = {
+      {"generate", "--task", "nope", "--demos", "3", "--out", out},
+      {"generate", "--task", "doorkey-d2", "--demos", "0", "--out", out},
+      {"generate", "--task", "doorkey-d2", "--demos", "-5", "--out", out},
+      {"generate", "--task", "doorkey-d2", "--demos", "3", "--workers", "0", "--out", out},
+      {"generate", "--task", "doorkey-d2", "--demos", "3"},
+      {"generate", "--demos", "3", "--out", out},
+      {"generate", "--task", "doorkey-d2", "--demos", "3", "--out", "/proc/rpn/x.h5"},
+      {"generate", "--task", "doorkey-d2", "--demos", "3", "--out", out, "--bogus"},
+  };
+  for (const auto& args : cases) {
+    auto r = run_rpn(args, tmp);
+    EXPECT_EQ(r.exit_code, 2) << args[2] << " " << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
+    EXPECT_EQ(r.err.rfind("rpn generate: ", 0), 0u) << r.err;
+  }
+  // An existing output needs --force.
+  ASSERT_EQ(
+      run_rpn({"generate", "--task", "doorkey-d2", "--demos", "3", "--out", out, "--quiet"}, tmp)
+          .exit_code,
+      0);
+  auto again = run_rpn({"generate", "--task", "doorkey-d2", "--demos", "3", "--out", out}, tmp);
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+  EXPECT_EQ(run_rpn({"generate", "--task", "doorkey-d2", "--demos", "3", "--out", out, "--force",
+                     "--quiet"},
+                    tmp)
+                .exit_code,
+            0);
+  EXPECT_EQ(run_rpn({"generate", "--help"}, tmp).exit_code, 0);
+}
+
+}  // namespace
+}  // namespace rpn::testing
