@@ -1,1 +1,2 @@
-# tests of the module, added with it
+rpn_add_test(models_tests SOURCES modules_test.cc batch_test.cc checkpoint_test.cc
+  DEPS rpn_models)

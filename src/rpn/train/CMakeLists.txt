@@ -1,1 +1,4 @@
-# owned by the module's author; filled in as the module lands
+# Training loop, losses, the flat Adam optimizer (learning.md 4). Only built with RPN_WITH_TORCH.
+rpn_add_library(rpn_train
+  SOURCES flat_adam.cc losses.cc trainer.cc
+  DEPS rpn_models)

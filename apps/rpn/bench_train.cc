@@ -1,0 +1,132 @@
+// rpn bench train: optimizer steps (batch 128 by default) per CPU-second for each model kind on a
+// freshly generated dataset, with the thread / worker settings given (docs/cli.md).
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "flags.h"
+#include "rpn/base/rng.h"
+#include "rpn/base/timer.h"
+#include "rpn/data/recorder.h"
+#include "rpn/models/batch.h"
+#include "rpn/models/modules.h"
+#include "rpn/train/flat_adam.h"
+#include "rpn/train/losses.h"
+#include "rpn/train/trainer.h"
+
+namespace rpn::cli {
+
+int bench_train(const Context& ctx) {
+  FlagParser parser("bench train", "[--task doorkey-d2] [--demos 200] [--steps 300] [options]",
+                    "Generate demonstrations in memory, then time training steps per model kind.\n"
+                    "Prints steps per CPU-second (process CPU, all threads) and per wall second.");
+  parser.value("task", "task to generate", "doorkey-d2")
+      .value("demos", "demonstrations", "200")
+      .value("steps", "timed steps per model (after 20 warm-up steps)", "300")
+      .value("batch", "batch size", "128")
+      .value("models", "comma-separated kinds", "rpn,ss-only,rp-only,e2e")
+      .value("threads", "torch intra-op threads", "1")
+      .value("workers", "batch-building threads", "1")
+      .value("seed", "seed", "0");
+  auto flags = parser.parse(ctx.args);
+  if (!flags.ok()) return report_error("bench train", flags.error());
+  if (flags->help_requested()) {
+    std::printf("%s", parser.help().c_str());
+    return kExitOk;
+  }
+  auto demos = flags->get_int("demos", 1, 1000000);
+  auto steps = flags->get_int("steps", 1, 1000000);
+  auto batch = flags->get_int("batch", 1, 65536);
+  auto threads = flags->get_int("threads", 1, 64);
+  auto workers = flags->get_int("workers", 0, 64);
+  auto seed = flags->get_int("seed", 0, INT64_MAX);
+  for (const auto* r : {&demos, &steps, &batch, &threads, &workers, &seed}) {
+    if (!r->ok()) return report_error("bench train", r->error());
+  }
+  std::vector<models::ModelKind> kinds;
+  {
+    std::stringstream ss(*flags->get("models"));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      auto k = models::parse_model_kind(item);
+      if (!k.ok()) return report_error("bench train", Error{"--models: " + k.error().message});
+      kinds.push_back(*k);
+    }
+  }
+  auto env = ctx.tasks.make(*flags->get("task"));
+  if (!env.ok()) return report_error("bench train", env.error());
+  torch::set_num_threads(static_cast<int>(*threads));
+  train::tune_allocator_for_training();
+
+  // Dataset in memory.
+  auto episodes = std::make_shared<std::vector<data::Episode>>();
+  const Stopwatch gen_wall;
+  for (int i = 0; i < *demos; ++i) {
+    auto ep = data::record_demonstration(
+        **env, derive_seed(static_cast<uint64_t>(*seed), "demo", static_cast<uint64_t>(i)), i);
+    if (!ep.ok()) return report_error("bench train", ep.error());
+    episodes->push_back(std::move(*ep));
+  }
+  const auto& dom = *(*env)->domain();
+  auto set = models::SampleSet::create(episodes, dom.num_entities(), dom.num_predicates());
+  if (!set.ok()) return report_error("bench train", set.error());
+  std::printf(
+      "bench train: %s, %lld demos, %lld samples (generated in %.2f s), batch %lld, "
+      "threads %lld, workers %lld\n",
+      (*env)->task().name.c_str(), static_cast<long long>(*demos),
+      static_cast<long long>(set->size()), gen_wall.seconds(), static_cast<long long>(*batch),
+      static_cast<long long>(*threads), static_cast<long long>(*workers));
+  std::printf("%-8s %12s %12s %10s %10s\n", "model", "steps/CPU-s", "steps/s", "ms/step", "params");
+
+  for (auto kind : kinds) {
+    torch::manual_seed(derive_seed(static_cast<uint64_t>(*seed), "init", 0));
+    auto config = models::default_model_config(kind, dom.name(), (*env)->task().name,
+                                               dom.num_objects(), dom.num_entities(),
+                                               dom.num_predicates(), set->observation_shape());
+    models::PlannerNet net(config);
+    net->train();
+    train::FlatAdam opt(*net, train::AdamOptions{});
+    int64_t params = 0;
+    for (const auto& p : net->parameters()) params += p.numel();
+
+    const int64_t warm = 20, timed = *steps;
+    const int64_t needed = (warm + timed) * *batch;
+    std::vector<int64_t> order;
+    Rng rng(derive_seed(static_cast<uint64_t>(*seed), "bench-order", 0));
+    while (static_cast<int64_t>(order.size()) < needed) {
+      for (int v : rng.permutation(static_cast<int>(set->size()))) order.push_back(v);
+    }
+    order.resize(static_cast<size_t>(needed));
+    models::BatchLoader loader(*set, std::move(order), static_cast<int>(*batch),
+                               derive_seed(static_cast<uint64_t>(*seed), "bench", 0),
+                               static_cast<int>(*workers));
+    double cpu0 = 0;
+    Stopwatch wall;
+    train::Metrics metrics;
+    for (int64_t s = 0; s < warm + timed; ++s) {
+      if (s == warm) {
+        cpu0 = process_cpu_seconds();
+        wall.reset();
+      }
+      auto b = loader.next();
+      auto out = net->forward(*b);
+      auto losses = train::compute_losses(out, *b);
+      opt.zero_grad();
+      losses.total.backward();
+      opt.step();
+      metrics.add(out, *b, losses);
+    }
+    const double cpu = process_cpu_seconds() - cpu0, secs = wall.seconds();
+    std::printf("%-8s %12.1f %12.1f %10.3f %10lld\n",
+                std::string(models::model_kind_name(kind)).c_str(), timed / cpu, timed / secs,
+                1e3 * secs / timed, static_cast<long long>(params));
+  }
+  return kExitOk;
+}
+
+}  // namespace rpn::cli

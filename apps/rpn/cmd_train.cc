@@ -1,0 +1,165 @@
+// rpn train: train a planner network on a dataset file, validating on a held-out file.
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "flags.h"
+#include "rpn/base/hash.h"
+#include "rpn/data/dataset.h"
+#include "rpn/train/trainer.h"
+
+namespace rpn::cli {
+
+namespace {
+
+struct LoadedData {
+  data::DatasetInfo info;
+  std::shared_ptr<const std::vector<data::Episode>> episodes;
+  std::string sha256;
+};
+
+Result<LoadedData> load_data(const std::string& flag, const std::string& path) {
+  auto ds = data::read_dataset(path);
+  if (!ds.ok()) return Error{fmt::format("--{}: {}", flag, ds.error().message)};
+  auto sha = sha256_file(path);
+  if (!sha.ok()) return Error{fmt::format("--{}: {}", flag, sha.error().message)};
+  auto episodes = std::make_shared<std::vector<data::Episode>>();
+  episodes->reserve(static_cast<size_t>(ds->num_episodes()));
+  for (int64_t e = 0; e < ds->num_episodes(); ++e) episodes->push_back(ds->episode(e));
+  return LoadedData{ds->info, std::move(episodes), *sha};
+}
+
+Result<std::vector<int>> parse_widths(const std::string& text) {
+  std::vector<int> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      const int v = std::stoi(item, &used);
+      if (used != item.size() || v <= 0) throw std::invalid_argument(item);
+      out.push_back(v);
+    } catch (const std::exception&) {
+      return Error{fmt::format("--hidden '{}': expected positive widths like 64,64,64", text)};
+    }
+  }
+  if (out.empty()) return Error{"--hidden: no widths"};
+  return out;
+}
+
+}  // namespace
+
+int cmd_train(const Context& ctx) {
+  FlagParser parser(
+      "train", "--model rpn|ss-only|rp-only|e2e --data D.h5 --val V.h5 --out DIR [options]",
+      "Train a planner network (learning.md 2-4): Adam, per-epoch validation on the held-out "
+      "file,\n"
+      "per-head losses and accuracies in DIR/metrics.jsonl, checkpoints DIR/epoch_<n>.pt and\n"
+      "DIR/best.pt (lowest validation loss). An existing DIR is never replaced without --force;\n"
+      "--resume continues from its last epoch checkpoint with identical results.");
+  parser.value("model", "rpn, ss-only, rp-only or e2e", "rpn")
+      .value("data", "training dataset (rpn generate)")
+      .value("val", "held-out validation dataset (another seed range)")
+      .value("out", "run directory")
+      .value("epochs", "total epochs", std::to_string(train::kDefaultEpochs))
+      .value("seed", "model init and sampling seed", "0")
+      .value("batch", "samples per step", "128")
+      .value("lr", "Adam learning rate", "0.001")
+      .value("workers", "batch-building threads (0 = on the training thread)", "1")
+      .value("threads", "torch intra-op threads", "1")
+      .value("hidden", "hidden widths, e.g. 64,64,64 (default: per kind and domain)")
+      .value("stop-after", "stop after this many epochs in this call (then --resume)", "0")
+      .toggle("resume", "continue the run in --out from its last checkpoint")
+      .toggle("force", "replace an existing run directory")
+      .toggle("quiet", "no progress bar");
+  auto flags = parser.parse(ctx.args);
+  if (!flags.ok()) return report_error("train", flags.error());
+  if (flags->help_requested()) {
+    std::printf("%s", parser.help().c_str());
+    return kExitOk;
+  }
+
+  // Flags -> TrainOptions, validated once.
+  train::TrainOptions opts;
+  auto kind = models::parse_model_kind(*flags->get("model"));
+  if (!kind.ok()) return report_error("train", Error{"--model: " + kind.error().message});
+  opts.kind = *kind;
+  auto data_path = flags->require("data");
+  if (!data_path.ok()) return report_error("train", data_path.error());
+  auto val_path = flags->require("val");
+  if (!val_path.ok()) return report_error("train", val_path.error());
+  auto out = flags->require("out");
+  if (!out.ok()) return report_error("train", out.error());
+  opts.out = *out;
+  auto epochs = flags->get_int("epochs", 1, 100000);
+  auto seed = flags->get_int("seed", 0, INT64_MAX);
+  auto batch = flags->get_int("batch", 1, 65536);
+  auto lr = flags->get_double("lr", 1e-9, 10.0);
+  auto workers = flags->get_int("workers", 0, 64);
+  auto threads = flags->get_int("threads", 1, 64);
+  auto stop = flags->get_int("stop-after", 0, 100000);
+  for (const auto* r : {&epochs, &seed, &batch, &workers, &threads, &stop}) {
+    if (!r->ok()) return report_error("train", r->error());
+  }
+  if (!lr.ok()) return report_error("train", lr.error());
+  opts.epochs = static_cast<int>(*epochs);
+  opts.seed = static_cast<uint64_t>(*seed);
+  opts.batch_size = static_cast<int>(*batch);
+  opts.lr = *lr;
+  opts.workers = static_cast<int>(*workers);
+  opts.threads = static_cast<int>(*threads);
+  opts.stop_after = static_cast<int>(*stop);
+  opts.resume = flags->has("resume");
+  opts.force = flags->has("force");
+  opts.quiet = flags->has("quiet");
+  if (flags->has("hidden")) {
+    auto w = parse_widths(*flags->get("hidden"));
+    if (!w.ok()) return report_error("train", w.error());
+    opts.hidden = *w;
+  }
+  if (auto st = opts.validate(); !st.ok()) return report_error("train", st.error());
+
+  // Datasets: same domain and sizes.
+  auto tr = load_data("data", *data_path);
+  if (!tr.ok()) return report_error("train", tr.error());
+  auto va = load_data("val", *val_path);
+  if (!va.ok()) return report_error("train", va.error());
+  const auto& ti = tr->info;
+  const auto& vi = va->info;
+  if (ti.domain != vi.domain || ti.num_entities != vi.num_entities ||
+      ti.num_predicates != vi.num_predicates || ti.observation_shape != vi.observation_shape) {
+    return report_error("train", Error{fmt::format("--val: domain '{}' / sizes differ from the "
+                                                   "training data's (domain '{}')",
+                                                   vi.domain, ti.domain)});
+  }
+  if (tr->sha256 == va->sha256) {
+    return report_error("train", Error{"--val: the validation file is the training file"});
+  }
+  train::TrainInputs in;
+  in.train = tr->episodes;
+  in.val = va->episodes;
+  in.domain = ti.domain;
+  in.task = ti.task;
+  in.num_objects = ti.num_objects;
+  in.num_entities = ti.num_entities;
+  in.num_predicates = ti.num_predicates;
+  in.train_sha256 = tr->sha256;
+  in.val_sha256 = va->sha256;
+
+  auto report = train::train_model(opts, in);
+  if (!report.ok()) return report_error("train", report.error());
+  std::printf(
+      "trained %s on %s: %d epochs, best epoch %d (val loss %.4f), %lld steps in this "
+      "call, %.1f steps/CPU-s\nrun: %s\n",
+      std::string(models::model_kind_name(opts.kind)).c_str(), ti.task.c_str(), report->epochs_done,
+      report->best_epoch, report->best_val_loss, static_cast<long long>(report->steps),
+      report->train_cpu_seconds > 0 ? report->steps / report->train_cpu_seconds : 0.0,
+      opts.out.string().c_str());
+  return kExitOk;
+}
+
+}  // namespace rpn::cli

@@ -1,0 +1,110 @@
+#pragma once
+// Training batches from demonstration records (learning.md 3.7, grid.md 8.3, Decision L3).
+//
+// A SampleSet indexes every trainable step (each episode's last, done step is excluded). A sample
+// draws, from its batch's own Rng: a level l ~ U{0..L-1}; then goal / goal mask / focus of level
+// l, the preimage = level l+1 (loss mask 0 at the leaf), reachable[l], subgoal = leaf goal masked
+// by the leaf focus, one random satisfied row and one random dependency row (pooled over levels;
+// Q = 0 gives dependency loss mask 0). Batch b of a pass is built from
+// Rng(derive_seed(pass_seed, "batch", b)), so the batches are identical for any worker count.
+//
+// Includes torch (tensors in Batch): include only from models/, train/ and planning/learned/.
+
+#include <torch/types.h>
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <thread>
+#include <vector>
+
+#include "rpn/base/result.h"
+#include "rpn/data/records.h"
+
+namespace rpn::models {
+
+// One batch as tensors. Float32 unless noted; B = number of samples in the batch.
+struct Batch {
+  torch::Tensor states;            // (B x N x D) or (B x N x 3 x 24 x 24) in [0,1]
+  torch::Tensor goal;              // (B x E x P x 3) one-hot of level l's goal
+  torch::Tensor focus;             // (B x E x P x 3) one-hot of level l's goal outside focus Null
+  torch::Tensor focus_classes;     // (B x E x P) int64 classes of `focus` (RP-only target)
+  torch::Tensor preimage_classes;  // (B x E x P) int64 classes of level l+1
+  torch::Tensor preimage_mask;     // (B) 1 where l < L-1
+  torch::Tensor reachable;         // (B) int64 0/1
+  torch::Tensor subgoal_classes;   // (B x E x P) int64 leaf goal masked by the leaf focus
+  torch::Tensor sat_entity;        // (B) int64
+  torch::Tensor sat_symbols;       // (B x 2P) [value, mask]
+  torch::Tensor sat_label;         // (B) int64
+  torch::Tensor dep_src;           // (B) int64
+  torch::Tensor dep_tgt;           // (B) int64
+  torch::Tensor dep_symbols;       // (B x 4P)
+  torch::Tensor dep_label;         // (B) int64
+  torch::Tensor dep_mask;          // (B) 1 where the step has a dependency row
+  int64_t size() const { return states.defined() ? states.size(0) : 0; }
+};
+
+// The trainable steps of a list of episodes, checked once against (E, P, observation shape).
+class SampleSet {
+ public:
+  // Errors (one line): episodes whose observation shape differs from the first, label arrays of
+  // the wrong size, entity indices outside [0, E), no trainable step.
+  static Result<SampleSet> create(std::shared_ptr<const std::vector<data::Episode>> episodes,
+                                  int num_entities, int num_predicates);
+
+  int64_t size() const { return static_cast<int64_t>(steps_.size()); }
+  const std::vector<int64_t>& observation_shape() const { return observation_shape_; }
+  int num_entities() const { return num_entities_; }
+  int num_predicates() const { return num_predicates_; }
+  const data::Step& step(int64_t i) const;
+  const std::vector<data::Episode>& episodes() const { return *episodes_; }
+
+  // Builds the batch of `samples` (indices into this set) with the given seed.
+  Batch make_batch(std::span<const int64_t> samples, uint64_t seed) const;
+
+ private:
+  std::shared_ptr<const std::vector<data::Episode>> episodes_;
+  std::vector<std::pair<int32_t, int32_t>> steps_;  // (episode, step) of every trainable step
+  std::vector<int64_t> observation_shape_;
+  int num_entities_ = 0, num_predicates_ = 0;
+};
+
+// Builds the batches of one pass over `order` in worker threads, handing them out in order.
+// workers = 0 builds each batch on the calling thread inside next(). At most 2 x workers batches
+// are queued ahead. Batch b covers order[b*batch_size, ...) (the last one may be short).
+class BatchLoader {
+ public:
+  BatchLoader(const SampleSet& set, std::vector<int64_t> order, int batch_size, uint64_t pass_seed,
+              int workers);
+  ~BatchLoader();
+  BatchLoader(const BatchLoader&) = delete;
+  BatchLoader& operator=(const BatchLoader&) = delete;
+
+  int64_t num_batches() const { return num_batches_; }
+  // The next batch in order, or nullopt after the last.
+  std::optional<Batch> next();
+
+ private:
+  Batch build(int64_t b) const;
+  void work(int worker);
+
+  const SampleSet& set_;
+  std::vector<int64_t> order_;
+  int batch_size_;
+  uint64_t pass_seed_;
+  int workers_;
+  int64_t num_batches_;
+  int64_t next_ = 0;  // next batch handed out
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<std::optional<Batch>> ready_;  // indexed by batch
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace rpn::models

@@ -1,0 +1,301 @@
+#include "rpn/train/trainer.h"
+
+#include <fmt/format.h>
+#include <malloc.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <fstream>
+#include <regex>
+
+#include "rpn/base/files.h"
+#include "rpn/base/progress.h"
+#include "rpn/base/provenance.h"
+#include "rpn/base/rng.h"
+#include "rpn/base/timer.h"
+#include "rpn/models/batch.h"
+#include "rpn/models/checkpoint.h"
+#include "rpn/models/modules.h"
+#include "rpn/train/flat_adam.h"
+#include "rpn/train/losses.h"
+
+namespace rpn::train {
+
+namespace fs = std::filesystem;
+
+Status TrainOptions::validate() const {
+  if (out.empty()) return Error{"--out: the run directory is required"};
+  if (epochs < 1 || epochs > 100000)
+    return Error{fmt::format("--epochs {}: must be in 1..100000", epochs)};
+  if (batch_size < 1 || batch_size > 65536) {
+    return Error{fmt::format("--batch {}: must be in 1..65536", batch_size)};
+  }
+  if (!(lr > 0) || !std::isfinite(lr)) return Error{fmt::format("--lr {}: must be positive", lr)};
+  if (workers < 0 || workers > 64)
+    return Error{fmt::format("--workers {}: must be in 0..64", workers)};
+  if (threads < 1 || threads > 64)
+    return Error{fmt::format("--threads {}: must be in 1..64", threads)};
+  if (stop_after < 0) return Error{"--stop-after: must be >= 0"};
+  if (resume && force) return Error{"--resume and --force exclude each other"};
+  for (int h : hidden) {
+    if (h <= 0) return Error{fmt::format("--hidden: width {} is not positive", h)};
+  }
+  return ok_status();
+}
+
+nlohmann::json TrainOptions::to_json() const {
+  return {{"model", models::model_kind_name(kind)},
+          {"epochs", epochs},
+          {"seed", seed},
+          {"batch_size", batch_size},
+          {"lr", lr},
+          {"workers", workers},
+          {"threads", threads},
+          {"hidden", hidden}};
+}
+
+namespace {
+
+// The highest n with <dir>/epoch_<n>.pt, or 0.
+int last_epoch_checkpoint(const fs::path& dir) {
+  int best = 0;
+  const std::regex re("epoch_([0-9]+)\\.pt");
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    std::smatch m;
+    const std::string name = entry.path().filename().string();
+    if (std::regex_match(name, m, re)) best = std::max(best, std::stoi(m[1].str()));
+  }
+  return best;
+}
+
+std::string metrics_text(const std::vector<EpochLog>& logs) {
+  std::string out;
+  for (const auto& l : logs) out += l.json.dump() + "\n";
+  return out;
+}
+
+// Earlier epochs' lines of metrics.jsonl (resume), up to and including `last_epoch`.
+Result<std::vector<EpochLog>> read_metrics(const fs::path& path, int last_epoch) {
+  std::vector<EpochLog> logs;
+  if (!fs::exists(path)) return logs;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    try {
+      auto j = nlohmann::json::parse(line);
+      const int e = j.at("epoch").get<int>();
+      if (e <= last_epoch) logs.push_back({e, j});
+    } catch (const nlohmann::json::exception&) {
+      return Error{fmt::format("{}: a line is not a metrics record", path.string())};
+    }
+  }
+  return logs;
+}
+
+struct PassResult {
+  Metrics metrics;
+  int64_t steps = 0;
+  double seconds = 0, cpu_seconds = 0;
+};
+
+}  // namespace
+
+void tune_allocator_for_training() {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+}
+
+Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& inputs) {
+  RPN_RETURN_IF_ERROR(options.validate());
+  tune_allocator_for_training();
+  torch::set_num_threads(options.threads);
+  if (!inputs.train || inputs.train->empty()) return Error{"training data: no episodes"};
+  if (!inputs.val || inputs.val->empty()) return Error{"validation data: no episodes"};
+
+  // Samples of both files, checked against the domain sizes.
+  auto train_set =
+      models::SampleSet::create(inputs.train, inputs.num_entities, inputs.num_predicates);
+  if (!train_set.ok()) return Error{"training data: " + train_set.error().message};
+  auto val_set = models::SampleSet::create(inputs.val, inputs.num_entities, inputs.num_predicates);
+  if (!val_set.ok()) return Error{"validation data: " + val_set.error().message};
+  if (val_set->observation_shape() != train_set->observation_shape()) {
+    return Error{"validation data: its observation shape differs from the training data's"};
+  }
+
+  // The model config: defaults for the kind and sizes, optional hidden widths.
+  auto config = models::default_model_config(options.kind, inputs.domain, inputs.task,
+                                             inputs.num_objects, inputs.num_entities,
+                                             inputs.num_predicates, train_set->observation_shape());
+  if (!options.hidden.empty()) config.hidden = options.hidden;
+  if (auto st = config.validate(); !st.ok()) return Error{"training data: " + st.error().message};
+
+  // The run directory: fresh, replaced (--force) or resumed (--resume).
+  const fs::path& dir = options.out;
+  std::error_code ec;
+  const bool exists = fs::exists(dir, ec) && !fs::is_empty(dir, ec);
+  int start_epoch = 0;
+  std::optional<models::LoadedModel> resumed;
+  if (exists && fs::exists(dir) && !fs::is_directory(dir)) {
+    return Error{fmt::format("--out {}: exists and is not a directory", dir.string())};
+  }
+  if (exists && options.resume) {
+    start_epoch = last_epoch_checkpoint(dir);
+    if (start_epoch == 0) {
+      return Error{fmt::format("--resume: no epoch_<n>.pt checkpoint in {}", dir.string())};
+    }
+    auto loaded = models::load_checkpoint(dir / fmt::format("epoch_{}.pt", start_epoch));
+    if (!loaded.ok()) return loaded.error();
+    const auto& m = loaded->meta;
+    if (m.model.to_json() != config.to_json()) {
+      return Error{fmt::format("--resume: {} holds a different model config", dir.string())};
+    }
+    if (m.data_sha256 != inputs.train_sha256 || m.val_sha256 != inputs.val_sha256) {
+      return Error{fmt::format("--resume: {} was trained on different data files", dir.string())};
+    }
+    const auto& t = m.train;
+    if (t.value("seed", uint64_t{0}) != options.seed ||
+        t.value("batch_size", 0) != options.batch_size || t.value("lr", 0.0) != options.lr) {
+      return Error{
+          fmt::format("--resume: {} used another seed, batch size or learning rate", dir.string())};
+    }
+    if (!loaded->optimizer.has_value()) {
+      return Error{fmt::format("--resume: epoch_{}.pt has no optimizer state", start_epoch)};
+    }
+    resumed = std::move(*loaded);
+  } else if (exists && !options.force) {
+    return Error{fmt::format(
+        "--out {}: the run directory exists (use --force to replace it or --resume to continue)",
+        dir.string())};
+  } else if (options.resume) {
+    return Error{fmt::format("--resume: nothing to resume in {}", dir.string())};
+  } else if (exists) {
+    fs::remove_all(dir, ec);
+    if (ec) return Error{fmt::format("--force: cannot remove {}: {}", dir.string(), ec.message())};
+  }
+  fs::create_directories(dir, ec);
+  if (ec) return Error{fmt::format("--out {}: cannot create: {}", dir.string(), ec.message())};
+
+  // Model (libtorch default init from a derived seed) and optimizer.
+  torch::manual_seed(derive_seed(options.seed, "init", 0));
+  models::PlannerNet net(config);
+  if (resumed) {
+    torch::NoGradGuard no_grad;
+    auto src = resumed->net->named_parameters();
+    for (auto& p : net->named_parameters()) p.value().copy_(*src.find(p.key()));
+  }
+  FlatAdam optimizer(*net, AdamOptions{.lr = options.lr});
+  if (resumed) RPN_RETURN_IF_ERROR(optimizer.load_state(*resumed->optimizer));
+
+  // History (resume) and best-so-far.
+  TrainReport report;
+  double best_val = std::numeric_limits<double>::infinity();
+  int best_epoch = 0;
+  if (resumed) {
+    auto logs = read_metrics(dir / "metrics.jsonl", start_epoch);
+    if (!logs.ok()) return logs.error();
+    report.epochs = std::move(*logs);
+    best_val = resumed->meta.extra.value("best_val_loss", best_val);
+    best_epoch = resumed->meta.extra.value("best_epoch", 0);
+  }
+
+  models::CheckpointMeta meta;
+  meta.model = config;
+  meta.train = options.to_json();
+  meta.data_sha256 = inputs.train_sha256;
+  meta.val_sha256 = inputs.val_sha256;
+  meta.git_revision = git_revision();
+
+  std::vector<int64_t> val_order(static_cast<size_t>(val_set->size()));
+  for (size_t i = 0; i < val_order.size(); ++i) val_order[i] = static_cast<int64_t>(i);
+
+  int ran = 0;
+  for (int epoch = start_epoch + 1; epoch <= options.epochs; ++epoch) {
+    if (options.stop_after > 0 && ran >= options.stop_after) break;
+    ++ran;
+
+    // Train: a fresh permutation per epoch; batch b seeded by (seed, epoch, b).
+    PassResult tr;
+    {
+      Rng perm_rng(derive_seed(options.seed, "epoch", static_cast<uint64_t>(epoch)));
+      const auto perm = perm_rng.permutation(static_cast<int>(train_set->size()));
+      std::vector<int64_t> order(perm.begin(), perm.end());
+      net->train();
+      const Stopwatch wall;
+      const double cpu0 = process_cpu_seconds();
+      models::BatchLoader loader(*train_set, std::move(order), options.batch_size,
+                                 derive_seed(options.seed, "train", static_cast<uint64_t>(epoch)),
+                                 options.workers);
+      Progress progress(fmt::format("epoch {}/{}", epoch, options.epochs), loader.num_batches(),
+                        options.quiet);
+      while (auto batch = loader.next()) {
+        auto out = net->forward(*batch);
+        auto losses = compute_losses(out, *batch);
+        optimizer.zero_grad();
+        losses.total.backward();
+        optimizer.step();
+        tr.metrics.add(out, *batch, losses);
+        ++tr.steps;
+        progress.advance();
+      }
+      progress.finish();
+      tr.seconds = wall.seconds();
+      tr.cpu_seconds = process_cpu_seconds() - cpu0;
+    }
+
+    // Validate on the held-out file, every epoch, with the same draws each time.
+    PassResult va;
+    {
+      net->eval();
+      torch::NoGradGuard no_grad;
+      const Stopwatch wall;
+      models::BatchLoader loader(*val_set, val_order, options.batch_size,
+                                 derive_seed(options.seed, "val", 0), options.workers);
+      while (auto batch = loader.next()) {
+        auto out = net->forward(*batch);
+        va.metrics.add(out, *batch, compute_losses(out, *batch));
+        ++va.steps;
+      }
+      va.seconds = wall.seconds();
+    }
+    report.steps += tr.steps;
+    report.train_seconds += tr.seconds;
+    report.train_cpu_seconds += tr.cpu_seconds;
+
+    // Log line, checkpoints, metrics file.
+    const double val_loss = va.metrics.total_loss();
+    const bool is_best = val_loss < best_val;
+    if (is_best) {
+      best_val = val_loss;
+      best_epoch = epoch;
+    }
+    nlohmann::json line = {
+        {"epoch", epoch},
+        {"train", tr.metrics.summary()},
+        {"val", va.metrics.summary()},
+        {"steps", optimizer.steps()},
+        {"seconds", {{"train", tr.seconds}, {"train_cpu", tr.cpu_seconds}, {"val", va.seconds}}},
+        {"steps_per_cpu_second", tr.cpu_seconds > 0 ? tr.steps / tr.cpu_seconds : 0.0},
+        {"best_epoch", best_epoch}};
+    report.epochs.push_back({epoch, line});
+
+    meta.epoch = epoch;
+    meta.extra = {{"val_loss", val_loss}, {"best_val_loss", best_val}, {"best_epoch", best_epoch}};
+    const auto opt_state = optimizer.state();
+    RPN_RETURN_IF_ERROR(
+        models::save_checkpoint(dir / fmt::format("epoch_{}.pt", epoch), meta, net, &opt_state));
+    if (is_best) RPN_RETURN_IF_ERROR(models::save_checkpoint(dir / "best.pt", meta, net));
+    RPN_RETURN_IF_ERROR(write_file_atomic(dir / "metrics.jsonl", metrics_text(report.epochs)));
+    if (!options.quiet) {
+      std::fprintf(stderr, "epoch %d: train loss %.4f  val loss %.4f%s  (%.1f steps/CPU-s)\n",
+                   epoch, tr.metrics.total_loss(), val_loss, is_best ? " (best)" : "",
+                   line["steps_per_cpu_second"].get<double>());
+    }
+  }
+  report.epochs_done = report.epochs.empty() ? start_epoch : report.epochs.back().epoch;
+  report.best_epoch = best_epoch;
+  report.best_val_loss = best_val;
+  return report;
+}
+
+}  // namespace rpn::train

@@ -1,0 +1,81 @@
+#pragma once
+// The training loop (learning.md 4, Decision L5): Adam, lr 1e-3, batch 128; per epoch train on a
+// fresh permutation, validate on the held-out set, append per-head losses, accuracies and timings
+// to <out>/metrics.jsonl, checkpoint epoch_<n>.pt and best.pt (lowest validation loss) atomically.
+// Deterministic for a seed, for any number of batch workers; --resume continues from the last
+// epoch checkpoint (model, optimizer moments and step, epoch, best-so-far) and ends with the same
+// weights as an uninterrupted run.
+//
+//   auto opts = TrainOptions{.kind = ModelKind::kRpn, .out = "runs/x", .epochs = 8};
+//   RPN_RETURN_IF_ERROR(opts.validate());
+//   auto report = train_model(opts, inputs);   // inputs: episodes + domain sizes + hashes
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "rpn/base/result.h"
+#include "rpn/data/records.h"
+#include "rpn/models/model_config.h"
+
+namespace rpn::train {
+
+// Default epoch count (docs/decisions.md T-5).
+inline constexpr int kDefaultEpochs = 10;
+
+struct TrainOptions {
+  models::ModelKind kind = models::ModelKind::kRpn;
+  std::filesystem::path out;    // run directory
+  int epochs = kDefaultEpochs;  // total epochs, >= 1
+  uint64_t seed = 0;            // model init and all sampling
+  int batch_size = 128;         // samples per step
+  double lr = 1e-3;             // Adam learning rate
+  int workers = 1;              // batch-building threads (0 = build on the training thread)
+  int threads = 1;              // torch intra-op threads
+  bool resume = false;          // continue the run in `out` from its last checkpoint
+  bool force = false;           // replace an existing run in `out`
+  int stop_after = 0;           // > 0: stop after this many epochs in this call (tests, resume)
+  std::vector<int> hidden;      // override the default hidden widths (empty = default)
+  bool quiet = false;           // no progress bar
+
+  // One line naming the bad field.
+  Status validate() const;
+  nlohmann::json to_json() const;
+};
+
+// What the trainer reads: episodes plus the domain sizes and provenance of the files.
+struct TrainInputs {
+  std::shared_ptr<const std::vector<data::Episode>> train, val;
+  std::string domain;  // "doorkey"
+  std::string task;    // "doorkey-d2"
+  int num_objects = 0, num_entities = 0, num_predicates = 0;
+  std::string train_sha256, val_sha256;
+};
+
+struct EpochLog {
+  int epoch = 0;
+  nlohmann::json json;  // the metrics.jsonl line
+};
+
+struct TrainReport {
+  int epochs_done = 0;  // total epochs in the run directory
+  int best_epoch = 0;   // by validation loss
+  double best_val_loss = 0;
+  int64_t steps = 0;             // optimizer steps in this call
+  double train_seconds = 0;      // wall time of the training passes in this call
+  double train_cpu_seconds = 0;  // process CPU time of the training passes in this call
+  std::vector<EpochLog> epochs;  // every epoch of the run (including resumed ones)
+};
+
+Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& inputs);
+
+// Keeps freed tensor buffers in the heap instead of returning them to the OS (glibc mmap and trim
+// thresholds 256 / 512 MiB): every training step allocates and frees the same few MiB, and
+// re-faulting fresh pages cost ~30 % of a grid step (docs/decisions.md T-8). Process-wide;
+// called by train_model and `rpn bench train`.
+void tune_allocator_for_training();
+
+}  // namespace rpn::train

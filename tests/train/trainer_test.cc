@@ -1,0 +1,183 @@
+// The training loop on small hand-built datasets: outputs of a run directory, determinism for a
+// seed and any worker count, resume == uninterrupted, run-directory protection, all four kinds.
+
+#include "rpn/train/trainer.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <fstream>
+
+#include "models/synthetic.h"
+#include "rpn/models/checkpoint.h"
+#include "test_util.h"
+
+namespace rpn::train {
+namespace {
+
+using models::ModelKind;
+
+TrainInputs inputs() {
+  models::testing::SyntheticSpec spec;
+  spec.episodes = 24;
+  spec.steps = 8;
+  TrainInputs in;
+  in.train = models::testing::shared_episodes(spec);
+  spec.seed = 2;
+  spec.episodes = 6;
+  in.val = models::testing::shared_episodes(spec);
+  in.domain = "synthetic";
+  in.task = "synthetic";
+  in.num_objects = spec.num_objects;
+  in.num_entities = spec.num_objects;
+  in.num_predicates = spec.predicates;
+  in.train_sha256 = "t";
+  in.val_sha256 = "v";
+  return in;
+}
+
+TrainOptions options(const std::filesystem::path& out, int epochs) {
+  TrainOptions o;
+  o.out = out;
+  o.epochs = epochs;
+  o.batch_size = 16;
+  o.quiet = true;
+  return o;
+}
+
+std::map<std::string, torch::Tensor> weights(const std::filesystem::path& ckpt) {
+  auto m = models::load_checkpoint(ckpt);
+  EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error().message);
+  std::map<std::string, torch::Tensor> out;
+  if (!m.ok()) return out;
+  for (const auto& p : m->net->named_parameters()) out[p.key()] = p.value().clone();
+  return out;
+}
+
+bool same(const std::map<std::string, torch::Tensor>& a,
+          const std::map<std::string, torch::Tensor>& b) {
+  if (a.size() != b.size() || a.empty()) return false;
+  for (const auto& [k, v] : a) {
+    if (!b.count(k) || !v.equal(b.at(k))) return false;
+  }
+  return true;
+}
+
+TEST(Trainer, WritesMetricsAndCheckpoints) {
+  rpn::testing::TempDir dir;
+  auto report = train_model(options(dir / "run", 3), inputs());
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->epochs_done, 3);
+  EXPECT_GT(report->steps, 0);
+  for (const char* f : {"epoch_1.pt", "epoch_2.pt", "epoch_3.pt", "best.pt", "metrics.jsonl"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "run" / f)) << f;
+  }
+  std::ifstream in(dir / "run" / "metrics.jsonl");
+  std::string line;
+  int lines = 0;
+  double first_loss = 0, last_loss = 0;
+  while (std::getline(in, line)) {
+    auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["epoch"].get<int>(), lines + 1);
+    for (const char* k : {"loss/preimage", "loss/reachable", "loss/satisfied", "loss/dependency",
+                          "acc/preimage", "acc/preimage_null", "acc/reachable", "pos/satisfied"}) {
+      EXPECT_TRUE(j["val"].contains(k)) << k;
+      EXPECT_TRUE(j["train"].contains(k)) << k;
+    }
+    EXPECT_TRUE(j["seconds"].contains("train_cpu"));
+    if (lines == 0) first_loss = j["train"]["loss"].get<double>();
+    last_loss = j["train"]["loss"].get<double>();
+    ++lines;
+  }
+  EXPECT_EQ(lines, 3);
+  EXPECT_LT(last_loss, first_loss);
+  auto best = models::load_checkpoint(dir / "run" / "best.pt", ModelKind::kRpn);
+  ASSERT_TRUE(best.ok());
+  EXPECT_EQ(best->meta.epoch, report->best_epoch);
+  EXPECT_EQ(best->meta.data_sha256, "t");
+}
+
+TEST(Trainer, SameSeedSameWeightsForAnyWorkerCount) {
+  rpn::testing::TempDir dir;
+  auto o = options(dir / "a", 2);
+  o.workers = 0;
+  ASSERT_TRUE(train_model(o, inputs()).ok());
+  o.out = dir / "b";
+  o.workers = 2;
+  ASSERT_TRUE(train_model(o, inputs()).ok());
+  o.out = dir / "c";
+  o.workers = 1;
+  o.seed = 1;
+  ASSERT_TRUE(train_model(o, inputs()).ok());
+  const auto a = weights(dir / "a" / "epoch_2.pt");
+  EXPECT_TRUE(same(a, weights(dir / "b" / "epoch_2.pt")));
+  EXPECT_FALSE(same(a, weights(dir / "c" / "epoch_2.pt")));
+}
+
+TEST(Trainer, ResumeEqualsUninterrupted) {
+  rpn::testing::TempDir dir;
+  ASSERT_TRUE(train_model(options(dir / "full", 3), inputs()).ok());
+  auto o = options(dir / "parts", 3);
+  o.stop_after = 1;
+  auto first = train_model(o, inputs());
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first->epochs_done, 1);
+  EXPECT_FALSE(std::filesystem::exists(dir / "parts" / "epoch_2.pt"));
+  o.stop_after = 0;
+  o.resume = true;
+  auto rest = train_model(o, inputs());
+  ASSERT_TRUE(rest.ok()) << rest.error().message;
+  EXPECT_EQ(rest->epochs_done, 3);
+  EXPECT_EQ(rest->epochs.size(), 3u);
+  EXPECT_TRUE(same(weights(dir / "full" / "epoch_3.pt"), weights(dir / "parts" / "epoch_3.pt")));
+  EXPECT_TRUE(same(weights(dir / "full" / "best.pt"), weights(dir / "parts" / "best.pt")));
+  // Same metrics except timings.
+  std::ifstream a(dir / "full" / "metrics.jsonl"), b(dir / "parts" / "metrics.jsonl");
+  std::string la, lb;
+  while (std::getline(a, la)) {
+    ASSERT_TRUE(std::getline(b, lb));
+    auto ja = nlohmann::json::parse(la), jb = nlohmann::json::parse(lb);
+    EXPECT_EQ(ja["val"], jb["val"]);
+    EXPECT_EQ(ja["train"], jb["train"]);
+  }
+}
+
+TEST(Trainer, ProtectsRunDirectories) {
+  rpn::testing::TempDir dir;
+  ASSERT_TRUE(train_model(options(dir / "run", 1), inputs()).ok());
+  auto again = train_model(options(dir / "run", 1), inputs());
+  ASSERT_FALSE(again.ok());
+  EXPECT_NE(again.error().message.find("--force"), std::string::npos) << again.error().message;
+  auto o = options(dir / "run", 1);
+  o.force = true;
+  EXPECT_TRUE(train_model(o, inputs()).ok());
+  o = options(dir / "run", 2);
+  o.resume = true;
+  o.lr = 2e-3;
+  EXPECT_FALSE(train_model(o, inputs()).ok());  // other learning rate
+  o = options(dir / "empty", 2);
+  o.resume = true;
+  EXPECT_FALSE(train_model(o, inputs()).ok());  // nothing to resume
+  o = options(dir / "x", 0);
+  EXPECT_FALSE(train_model(o, inputs()).ok());  // bad option
+  auto in = inputs();
+  in.num_predicates = 4;
+  EXPECT_FALSE(train_model(options(dir / "y", 1), in).ok());  // labels do not fit P
+}
+
+TEST(Trainer, EveryKindTrains) {
+  rpn::testing::TempDir dir;
+  for (ModelKind k : {ModelKind::kSsOnly, ModelKind::kRpOnly, ModelKind::kE2e}) {
+    auto o = options(dir / std::string(models::model_kind_name(k)), 1);
+    o.kind = k;
+    auto r = train_model(o, inputs());
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    const auto& val = r->epochs.back().json["val"];
+    if (k == ModelKind::kRpOnly) EXPECT_TRUE(val.contains("loss/focus"));
+    if (k != ModelKind::kRpOnly) EXPECT_TRUE(val.contains("loss/subgoal"));
+    EXPECT_TRUE(models::load_checkpoint(o.out / "best.pt", k).ok());
+  }
+}
+
+}  // namespace
+}  // namespace rpn::train
