@@ -1,1 +1,8 @@
-# tests of the module, added with it
+rpn_add_test(eval_tests SOURCES eval_test.cc DEPS rpn_eval rpn_envs_grid)
+# End-to-end runs of build/rpn eval / plan / bench eval (each rpn start costs ~2 s with libtorch,
+# so the error cases are a binary of their own).
+rpn_add_test(eval_cli_tests SOURCES eval_cli_test.cc
+  DEPS rpn_viz nlohmann_json::nlohmann_json fmt::fmt)
+add_dependencies(eval_cli_tests rpn)
+rpn_add_test(eval_cli_errors_tests SOURCES eval_cli_errors_test.cc DEPS rpn_base)
+add_dependencies(eval_cli_errors_tests rpn)

@@ -1,1 +1,3 @@
-# owned by the module's author; filled in as the module lands
+rpn_add_library(rpn_eval
+  SOURCES episode.cc evaluate.cc
+  DEPS rpn_planning rpn_envs nlohmann_json::nlohmann_json)

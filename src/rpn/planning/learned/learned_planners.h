@@ -1,0 +1,57 @@
+#pragma once
+// Planners backed by a trained checkpoint (learning.md 5.2-5.4): RPN (regression planning with
+// the learned SubgoalOracle), SS-only (serialize once, then the subgoal head on the focus block),
+// RP-only (regression planning with the focus head instead of serialization) and E2E (the
+// subgoal head on the whole goal, one step). The networks run through the plain-C++ evaluator
+// (fast_net.h) when the model allows it, else through libtorch (models::Predictor); the
+// `plain_torch` switch forces libtorch.
+//
+// Decisions are argmax with ties to class 0 (learning.md 7.8): satisfied / dependency /
+// reachable iff logit[1] > logit[0] (p > 0.5), each predicted goal cell takes its largest logit
+// (first index on ties), Null cells leave the goal.
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "rpn/base/result.h"
+#include "rpn/envs/env.h"
+#include "rpn/models/model_config.h"
+#include "rpn/planning/oracle.h"
+#include "rpn/planning/planner.h"
+
+namespace rpn::planning::learned {
+
+struct FastWeights;
+
+// A checkpoint loaded once, shared by the workers' planners.
+struct PlannerModel {
+  std::filesystem::path path;
+  symbolic::DomainPtr domain;
+  models::ModelConfig config;
+  std::shared_ptr<const FastWeights> fast;  // null: every planner loads its own Predictor
+  int epoch = 0;
+};
+
+struct LoadedPlannerModel {
+  std::shared_ptr<const PlannerModel> model;
+  std::string planner_name;   // "rpn", "ss-only", "rp-only", "e2e"
+  nlohmann::json provenance;  // {"kind", "epoch", "data_sha256", "val_sha256", "git_revision",
+                              //  "config", "evaluator"}
+};
+
+// Loads and checks a checkpoint against the env's domain and observation shape. Errors are one
+// line (missing or corrupt file, another domain, another feature width).
+Result<LoadedPlannerModel> load_planner_model(const std::filesystem::path& path,
+                                              const envs::Env& env, bool plain_torch = false);
+
+// A new planner (own scratch / own Predictor) on a loaded model.
+Result<std::unique_ptr<Planner>> make_learned_planner(std::shared_ptr<const PlannerModel> model,
+                                                      PlanOptions options = {});
+
+// The learned SubgoalOracle of an RPN or RP-only model (for tests and tools).
+Result<std::unique_ptr<SubgoalOracle>> make_learned_oracle(
+    std::shared_ptr<const PlannerModel> model);
+
+}  // namespace rpn::planning::learned

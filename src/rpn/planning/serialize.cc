@@ -1,0 +1,137 @@
+#include "rpn/planning/serialize.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "rpn/base/check.h"
+#include "rpn/graph/digraph.h"
+
+namespace rpn::planning {
+
+Status SerializeOptions::validate() const {
+  if (!(satisfied_threshold > 0.0f && satisfied_threshold < 1.0f)) {
+    return Error{fmt::format("satisfied threshold {} is not in (0, 1)", satisfied_threshold)};
+  }
+  if (!(dependency_threshold > 0.0f && dependency_threshold < 1.0f)) {
+    return Error{fmt::format("dependency threshold {} is not in (0, 1)", dependency_threshold)};
+  }
+  return ok_status();
+}
+
+std::string_view serialize_cause_name(SerializeCause cause) {
+  switch (cause) {
+    case SerializeCause::kOk:
+      return "ok";
+    case SerializeCause::kAllSatisfied:
+      return "all satisfied";
+    case SerializeCause::kCycle:
+      return "cycle";
+  }
+  return "?";
+}
+
+namespace {
+
+// Blocks over the atoms `nodes` (indices into the goal's atoms): maximal mutual cliques ordered
+// dependencies-first, tie key = the block's lowest atom index. Returns false on a cycle (the
+// blocks are then left in clique order).
+bool ordered_blocks(SubgoalOracle& oracle, const std::vector<symbolic::Atom>& atoms,
+                    const std::vector<int>& nodes, float threshold,
+                    std::vector<std::vector<int>>& blocks) {
+  const int k = static_cast<int>(nodes.size());
+  // Dependency head on every ordered pair of the chosen atoms, in one batch.
+  std::vector<symbolic::Atom> sub(static_cast<size_t>(k));
+  for (int i = 0; i < k; ++i) sub[static_cast<size_t>(i)] = atoms[static_cast<size_t>(nodes[i])];
+  graph::DiGraph g(k);
+  if (k >= 2) {
+    std::vector<float> p(static_cast<size_t>(k) * k, 0.0f);  // (K' x K')
+    oracle.dependency(sub, p);
+    for (int r = 0; r < k; ++r) {
+      for (int c = 0; c < k; ++c) {
+        if (r != c && p[static_cast<size_t>(r) * k + c] > threshold) g.add_edge(r, c);
+      }
+    }
+  }
+  // Blocks = maximal cliques of the mutual-edge graph; order them dependencies-first.
+  const auto cliques = graph::maximal_mutual_cliques(g);
+  std::vector<int> tie_key;
+  tie_key.reserve(cliques.size());
+  for (const auto& c : cliques) {
+    RPN_CHECK(!c.empty(), "empty clique");
+    tie_key.push_back(*std::min_element(c.begin(), c.end()));
+  }
+  const auto topo = graph::dependencies_first_order(graph::block_graph(g, cliques), tie_key);
+  const bool acyclic = topo.status == graph::TopoStatus::kOk;
+  blocks.clear();
+  auto to_atoms = [&](const std::vector<int>& clique) {
+    std::vector<int> b;
+    b.reserve(clique.size());
+    for (int v : clique) b.push_back(nodes[static_cast<size_t>(v)]);
+    std::sort(b.begin(), b.end());
+    return b;
+  };
+  if (acyclic) {
+    for (int bi : topo.order) blocks.push_back(to_atoms(cliques[static_cast<size_t>(bi)]));
+  } else {
+    for (const auto& c : cliques) blocks.push_back(to_atoms(c));
+  }
+  return acyclic;
+}
+
+}  // namespace
+
+Serialization serialize_subgoals(SubgoalOracle& oracle, const symbolic::Goal& goal,
+                                 const SerializeOptions& options) {
+  Serialization s;
+  s.atoms = goal.atoms();
+  const int k = static_cast<int>(s.atoms.size());
+  // Satisfied head on all K atoms, in one batch.
+  std::vector<float> p_sat(static_cast<size_t>(k), 0.0f);  // (K)
+  if (k > 0) oracle.satisfied(s.atoms, p_sat);
+  s.satisfied.resize(static_cast<size_t>(k));
+  for (int i = 0; i < k; ++i) {
+    s.satisfied[static_cast<size_t>(i)] =
+        p_sat[static_cast<size_t>(i)] > options.satisfied_threshold;
+  }
+  // The atoms the graph is built over: the unsatisfied ones (paper) or all (reference).
+  std::vector<int> nodes;
+  for (int i = 0; i < k; ++i) {
+    if (options.mode == SerializationMode::kReference || !s.satisfied[static_cast<size_t>(i)]) {
+      nodes.push_back(i);
+    }
+  }
+  if (nodes.empty()) {
+    s.cause = SerializeCause::kAllSatisfied;
+    return s;
+  }
+  if (!ordered_blocks(oracle, s.atoms, nodes, options.dependency_threshold, s.blocks)) {
+    s.cause = SerializeCause::kCycle;
+    return s;
+  }
+  // The focus: the first block in dependencies-first order with no satisfied member (in the
+  // paper mode that is the first block).
+  for (size_t b = 0; b < s.blocks.size(); ++b) {
+    const bool any_sat = std::any_of(s.blocks[b].begin(), s.blocks[b].end(),
+                                     [&](int i) { return s.satisfied[static_cast<size_t>(i)]; });
+    if (!any_sat) {
+      s.focus_block = static_cast<int>(b);
+      break;
+    }
+  }
+  if (s.focus_block < 0) {
+    s.cause = SerializeCause::kAllSatisfied;
+    return s;
+  }
+  std::vector<symbolic::Atom> focus_atoms;
+  for (int i : s.blocks[static_cast<size_t>(s.focus_block)]) {
+    focus_atoms.push_back(s.atoms[static_cast<size_t>(i)]);
+  }
+  auto focus = symbolic::Goal::make(oracle.domain(), std::move(focus_atoms));
+  RPN_CHECK(focus.ok(), "focus block of a valid goal is invalid: {}",
+            focus.ok() ? "" : focus.error().message);
+  s.focus = std::move(*focus);
+  return s;
+}
+
+}  // namespace rpn::planning

@@ -1,0 +1,39 @@
+// `rpn eval` / `rpn plan` on bad input: a one-line error and exit code 2 (docs/cli.md).
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "cli/cli_util.h"
+
+namespace rpn::testing {
+namespace {
+
+TEST(EvalCli, BadInputIsOneLineExitTwo) {
+  TempDir dir;
+  {
+    std::ofstream bad(dir / "bad.pt");
+    bad << "not a checkpoint";
+  }
+  const std::vector<std::vector<std::string>> cases = {
+      {"eval", "--planner", "oracle", "--task", "doorkey-d9"},
+      {"eval", "--planner", "oracle", "--task", "doorkey-d2", "--model", "x.pt"},
+      {"eval", "--planner", "magic", "--task", "doorkey-d2"},
+      {"eval", "--task", "doorkey-d2"},
+      {"eval", "--task", "doorkey-d2", "--model", (dir / "missing.pt").string()},
+      {"eval", "--task", "doorkey-d2", "--model", (dir / "bad.pt").string()},
+      {"eval", "--planner", "oracle", "--task", "doorkey-d2", "--serialization", "greedy"},
+      {"plan", "--planner", "oracle", "--task", "nowhere"},
+      {"plan", "--planner", "oracle", "--task", "doorkey-d2", "--seed", "-1"},
+  };
+  for (const auto& args : cases) {
+    auto r = run_rpn(args, dir);
+    std::string cmd;
+    for (const auto& a : args) cmd.append(a).append(" ");
+    EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << cmd << "\n" << r.err;
+  }
+}
+
+}  // namespace
+}  // namespace rpn::testing

@@ -1,0 +1,214 @@
+// The evaluation loop on the real grid env: every error category from a constructed case, the
+// ground-truth ("oracle") planner's success on every grid task, and determinism across runs and
+// worker counts.
+
+#include <gtest/gtest.h>
+
+#include "rpn/envs/expert.h"
+#include "rpn/envs/grid/grid_tasks.h"
+#include "rpn/eval/evaluate.h"
+#include "rpn/planning/ground_truth_oracle.h"
+#include "rpn/symbolic/goal_text.h"
+
+namespace rpn::eval {
+namespace {
+
+// A planner that answers every call the same way, computed from the problem by a rule given by
+// the test: a constructed case per error category.
+class RulePlanner final : public planning::Planner {
+ public:
+  using Rule = std::function<planning::PlanResult(const envs::Env&)>;
+  explicit RulePlanner(Rule rule) : rule_(std::move(rule)) {}
+  std::string_view name() const override { return "rule"; }
+  planning::PlanResult plan(const envs::Env& env, const symbolic::Goal&) override {
+    return rule_(env);
+  }
+
+ private:
+  Rule rule_;
+};
+
+std::unique_ptr<envs::Env> make_env(const char* task) {
+  auto e = envs::grid::make_grid_env(task);
+  EXPECT_TRUE(e.ok()) << task;
+  return std::unique_ptr<envs::Env>(std::move(*e));
+}
+
+planning::PlanResult subgoal(const envs::Env& env, const std::string& text) {
+  planning::PlanResult r;
+  r.status = planning::PlanStatus::kSubgoal;
+  auto g = symbolic::parse_goal(*env.domain(), text);
+  EXPECT_TRUE(g.ok()) << text;
+  r.subgoal = *g;
+  return r;
+}
+
+// The colour of a RoomGoal task's target (its goal atom's object name suffix).
+std::string target_colour(const envs::Env& env) {
+  const auto name = env.domain()->entity_name(env.problem().goal.at(0).entity);
+  return name.substr(name.find('_') + 1);
+}
+
+EpisodeResult run(const char* task, uint64_t seed, RulePlanner::Rule rule, int limit = 100) {
+  auto env = make_env(task);
+  auto inst = envs::draw_solvable(*env, seed, 100);
+  EXPECT_TRUE(inst.ok());
+  RulePlanner planner(std::move(rule));
+  EpisodeOptions o;
+  o.max_planner_calls = limit;
+  return run_episode(*env, planner, o);
+}
+
+TEST(EpisodeTest, NetworkErrorsEndTheEpisode) {
+  for (auto status : {planning::PlanStatus::kAllSat, planning::PlanStatus::kNoPrec,
+                      planning::PlanStatus::kMaxIter}) {
+    auto r = run("doorkey-d2", 1, [&](const envs::Env&) {
+      planning::PlanResult p;
+      p.status = status;
+      p.detail = "constructed";
+      return p;
+    });
+    EXPECT_EQ(outcome_name(r.outcome), planning::plan_status_name(status));
+    EXPECT_EQ(r.planner_calls, 1);
+    EXPECT_EQ(r.primitive_actions, 0);
+    EXPECT_EQ(r.detail, "constructed");
+    EXPECT_EQ(r.subgoal_completion, 0.0);
+  }
+}
+
+TEST(EpisodeTest, TwoUnrelatedAtomsAreBadGoal) {
+  auto r = run("roomgoal-kdg", 3, [](const envs::Env& env) {
+    const auto c = target_colour(env);
+    return subgoal(env, "Holding(key_" + c + ") & On(floor_" + c + ")");
+  });
+  EXPECT_EQ(r.outcome, Outcome::kBadGoal);
+  EXPECT_EQ(r.planner_calls, 1);
+}
+
+TEST(EpisodeTest, PredictedMissingAtomIsBadGoal) {
+  // G5: a predicted Missing atom never crashes; the controller rejects it.
+  auto r =
+      run("doorkey-d2", 4, [](const envs::Env& env) { return subgoal(env, "Missing(key_red)"); });
+  EXPECT_EQ(r.outcome, Outcome::kBadGoal);
+}
+
+TEST(EpisodeTest, TileBehindAClosedDoorIsControllerFailure) {
+  // RoomGoal doors all start closed and controllers never open doors: the target tile is
+  // unreachable.
+  auto r = run("roomgoal-kdg", 5, [](const envs::Env& env) {
+    return subgoal(env, "On(floor_" + target_colour(env) + ")");
+  });
+  EXPECT_EQ(r.outcome, Outcome::kController);
+  EXPECT_FALSE(r.detail.empty());
+}
+
+TEST(EpisodeTest, ToggleOfALockedDoorWithoutKeyRunsOutOfSteps) {
+  // k-d's target door is always locked: Open(door) without the key is a silent no-op (grid.md 7.3),
+  // so the episode runs out of planner calls.
+  auto r = run(
+      "roomgoal-kd", 6,
+      [](const envs::Env& env) { return subgoal(env, "Open(door_" + target_colour(env) + ")"); },
+      7);
+  EXPECT_EQ(r.outcome, Outcome::kMaxStep);
+  EXPECT_EQ(r.planner_calls, 7);
+  EXPECT_EQ(r.latency_ms.size(), 7u);
+  EXPECT_EQ(r.subgoal_completion, 0.0);
+}
+
+TEST(EpisodeTest, OraclePlannerSucceedsWithTheExpertsMacros) {
+  auto env = make_env("doorkey-d4");
+  auto inst = envs::draw_solvable(*env, 11, 100);
+  ASSERT_TRUE(inst.ok());
+  auto planner = planning::make_oracle_planner(env->domain());
+  ASSERT_TRUE(planner.ok());
+  std::vector<Decision> decisions;
+  EpisodeOptions o;
+  o.on_decision = [&](const Decision& d) { decisions.push_back(d); };
+  auto r = run_episode(*env, **planner, o);
+  EXPECT_EQ(r.outcome, Outcome::kSuccess);
+  EXPECT_EQ(r.subgoal_completion, 1.0);
+  EXPECT_EQ(r.macros, inst->expert_macros);
+  ASSERT_EQ(static_cast<int>(decisions.size()), r.planner_calls);
+  int actions = 0;
+  for (const auto& d : decisions) {
+    EXPECT_TRUE(d.executed);
+    EXPECT_EQ(d.macro.status, envs::MacroStatus::kOk);
+    actions += d.macro.primitive_actions;
+  }
+  EXPECT_EQ(actions, r.primitive_actions);
+  EXPECT_GT(actions, 0);
+  ASSERT_FALSE(decisions.empty());
+  EXPECT_TRUE(decisions.back().goal_holds);
+}
+
+EvalReport oracle_eval(const char* task, int trials, int seeds, int workers) {
+  EvalOptions o;
+  o.trials = trials;
+  o.seeds = seeds;
+  o.workers = workers;
+  auto r = evaluate(
+      o, [task]() -> Result<std::unique_ptr<envs::Env>> { return make_env(task); },
+      [task]() { return planning::make_oracle_planner(make_env(task)->domain()); });
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+  return *r;
+}
+
+TEST(EvaluateTest, OracleSolvesEveryGridTask) {
+  // The upper-bound row: >= 99 % of expert-solvable instances, 200 trials per task.
+  for (const char* task : {"doorkey-d1", "doorkey-d2", "doorkey-d3", "doorkey-d4", "doorkey-d5",
+                           "doorkey-d6", "roomgoal-kd", "roomgoal-dg", "roomgoal-kdg"}) {
+    const auto r = oracle_eval(task, 200, 1, 2);
+    EXPECT_GE(r.success_rate.mean, 0.99) << task << "\n" << format_report(r);
+    EXPECT_EQ(r.decisions, static_cast<int64_t>(r.planner_calls.mean * 200 + 0.5)) << task;
+  }
+}
+
+TEST(EvaluateTest, DeterministicAcrossRunsAndWorkers) {
+  const auto a = oracle_eval("roomgoal-kdg", 60, 2, 1);
+  const auto b = oracle_eval("roomgoal-kdg", 60, 2, 2);
+  const auto c = oracle_eval("roomgoal-kdg", 60, 2, 2);
+  EXPECT_EQ(a.outcomes_hash, b.outcomes_hash);
+  EXPECT_EQ(b.outcomes_hash, c.outcomes_hash);
+  EXPECT_EQ(a.success_rate.mean, b.success_rate.mean);
+  EXPECT_EQ(a.primitive_actions.mean, b.primitive_actions.mean);
+  EXPECT_EQ(a.expert_rejections, b.expert_rejections);
+  // RoomGoal rejects a good fraction of layouts (grid.md 12: about 17 %).
+  EXPECT_GT(a.expert_rejections, 0);
+  // Another first seed gives other instances.
+  EvalOptions o;
+  o.trials = 60;
+  o.seeds = 2;
+  o.first_seed = 100;
+  auto d = evaluate(
+      o, []() -> Result<std::unique_ptr<envs::Env>> { return make_env("roomgoal-kdg"); },
+      []() { return planning::make_oracle_planner(make_env("roomgoal-kdg")->domain()); });
+  ASSERT_TRUE(d.ok());
+  EXPECT_NE(d->outcomes_hash, a.outcomes_hash);
+}
+
+TEST(EvaluateTest, StandardErrorOverSeeds) {
+  const auto r = oracle_eval("doorkey-d2", 20, 3, 1);
+  ASSERT_EQ(r.per_seed.size(), 3u);
+  double m = 0;
+  for (const auto& s : r.per_seed) m += s.success_rate;
+  EXPECT_DOUBLE_EQ(r.success_rate.mean, m / 3);
+  int sum = 0;
+  for (int o = 0; o < kNumOutcomes; ++o) sum += r.per_seed[0].outcomes[static_cast<size_t>(o)];
+  EXPECT_EQ(sum, 20);  // every episode in exactly one category
+  const auto j = report_to_json(r, {{"git_revision", "x"}}, nullptr);
+  EXPECT_EQ(j["task"], "doorkey-d2");
+  EXPECT_EQ(j["config"]["seeds"].size(), 3u);
+  EXPECT_TRUE(j["errors"].contains("max_step"));
+}
+
+TEST(EvaluateTest, BadOptionsAreErrors) {
+  EvalOptions o;
+  o.trials = 0;
+  EXPECT_FALSE(o.validate().ok());
+  o.trials = 1;
+  o.workers = 0;
+  EXPECT_FALSE(o.validate().ok());
+}
+
+}  // namespace
+}  // namespace rpn::eval

@@ -1,0 +1,197 @@
+// The learned planners: the plain-C++ evaluator reproduces libtorch's outputs (1e-5) for every
+// model kind on real DoorKey / RoomGoal observations, and whole RPN plans and episodes agree
+// between the two evaluators. Networks are freshly initialised (libtorch defaults, seeded) and
+// saved as real checkpoints.
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <fstream>
+
+#include "rpn/base/rng.h"
+#include "rpn/envs/expert.h"
+#include "rpn/envs/grid/grid_tasks.h"
+#include "rpn/eval/episode.h"
+#include "rpn/models/checkpoint.h"
+#include "rpn/models/predictor.h"
+#include "rpn/planning/learned/fast_net.h"
+#include "rpn/planning/learned/learned_planners.h"
+#include "test_util.h"
+
+namespace rpn::planning::learned {
+namespace {
+
+using models::ModelKind;
+
+std::filesystem::path save_model(const rpn::testing::TempDir& dir, ModelKind kind,
+                                 const envs::Env& env, uint64_t seed) {
+  const auto obs = env.observe();
+  const auto& d = *env.domain();
+  auto config = models::default_model_config(kind, d.name(), env.task().name, d.num_objects(),
+                                             d.num_entities(), d.num_predicates(), obs.shape);
+  torch::manual_seed(seed);
+  models::PlannerNet net(config);
+  {
+    // Spread the weights a little so that ReLUs switch and logits differ clearly.
+    torch::NoGradGuard g;
+    for (auto& p : net->parameters()) p.mul_(2.0);
+  }
+  models::CheckpointMeta meta;
+  meta.model = config;
+  meta.data_sha256 = std::string(64, 'd');
+  meta.epoch = 1;
+  const auto path = dir / fmt::format("{}-{}.pt", models::model_kind_name(kind), seed);
+  EXPECT_TRUE(models::save_checkpoint(path, meta, net).ok());
+  return path;
+}
+
+std::vector<uint8_t> random_classes(Rng& rng, int cells, double atom_rate) {
+  std::vector<uint8_t> c(static_cast<size_t>(cells), symbolic::kNull);
+  for (auto& x : c) {
+    if (rng.bernoulli(atom_rate)) x = static_cast<uint8_t>(rng.below(2));
+  }
+  return c;
+}
+
+void expect_close(const std::vector<float>& a, std::span<const float> b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_NEAR(a[i], b[i], 1e-5) << what << " [" << i << "]";
+  }
+}
+
+class LearnedTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(LearnedTest, FastEvaluatorMatchesLibtorch) {
+  rpn::testing::TempDir dir;
+  auto env_r = envs::grid::make_grid_env(GetParam());
+  ASSERT_TRUE(env_r.ok());
+  envs::Env& env = **env_r;
+  env.reset(1);
+  const auto& d = *env.domain();
+  for (ModelKind kind :
+       {ModelKind::kRpn, ModelKind::kSsOnly, ModelKind::kRpOnly, ModelKind::kE2e}) {
+    const auto path = save_model(dir, kind, env, 7);
+    auto pred = models::Predictor::load(path);
+    ASSERT_TRUE(pred.ok()) << pred.error().message;
+    auto fw = make_fast_weights(pred->config(), pred->state_dict());
+    ASSERT_TRUE(fw.ok()) << fw.error().message;
+    FastNet fast(*fw);
+    Rng rng(derive_seed(5, "learned-test", static_cast<uint64_t>(kind)));
+    for (int s = 0; s < 4; ++s) {
+      env.reset(100 + s);
+      const auto obs = env.observe();
+      ASSERT_TRUE(pred->set_state(obs).ok());
+      ASSERT_TRUE(fast.set_state(obs).ok());
+      for (int q = 0; q < 3; ++q) {
+        const auto classes = random_classes(rng, d.num_cells(), q == 0 ? 0.05 : 0.3);
+        if (kind == ModelKind::kRpn || kind == ModelKind::kRpOnly) {
+          auto ref = pred->preimage_reachable(classes);
+          std::vector<float> pre(ref.preimage.size()), reach(2);
+          fast.preimage_reachable(classes, pre, reach);
+          expect_close(ref.preimage, pre, "preimage");
+          expect_close({ref.reachable[0], ref.reachable[1]}, reach, "reachable");
+        }
+        if (kind == ModelKind::kSsOnly || kind == ModelKind::kE2e) {
+          auto ref = pred->subgoal(classes);
+          std::vector<float> out(ref.size());
+          fast.subgoal(classes, out);
+          expect_close(ref, out, "subgoal");
+        }
+        if (kind == ModelKind::kRpOnly) {
+          auto ref = pred->focus(classes);
+          std::vector<float> out(ref.size());
+          fast.focus(classes, out);
+          expect_close(ref, out, "focus");
+        }
+        if (kind == ModelKind::kRpn || kind == ModelKind::kSsOnly) {
+          const auto goal = symbolic::Goal::from_classes(d, classes);
+          if (goal.size() < 2) continue;
+          auto ref_s = pred->satisfied(goal.atoms());
+          std::vector<float> sat(ref_s.size());
+          fast.satisfied(goal.atoms(), sat);
+          expect_close(ref_s, sat, "satisfied");
+          auto ref_d = pred->dependency(goal.atoms());
+          std::vector<float> dep(ref_d.size());
+          fast.dependency(goal.atoms(), dep);
+          expect_close(ref_d, dep, "dependency");
+        }
+      }
+    }
+  }
+}
+
+TEST_P(LearnedTest, EpisodesAgreeBetweenEvaluators) {
+  rpn::testing::TempDir dir;
+  auto env_r = envs::grid::make_grid_env(GetParam());
+  ASSERT_TRUE(env_r.ok());
+  envs::Env& env = **env_r;
+  env.reset(1);
+  for (ModelKind kind :
+       {ModelKind::kRpn, ModelKind::kSsOnly, ModelKind::kRpOnly, ModelKind::kE2e}) {
+    const auto path = save_model(dir, kind, env, 11);
+    auto fast = load_planner_model(path, env, false);
+    auto slow = load_planner_model(path, env, true);
+    ASSERT_TRUE(fast.ok() && slow.ok());
+    EXPECT_EQ(fast->provenance["evaluator"], "plain-c++");
+    EXPECT_EQ(slow->provenance["evaluator"], "libtorch");
+    EXPECT_EQ(fast->provenance["data_sha256"], std::string(64, 'd'));
+    EXPECT_EQ(fast->planner_name, models::model_kind_name(kind));
+    auto pf = make_learned_planner(fast->model);
+    auto ps = make_learned_planner(slow->model);
+    ASSERT_TRUE(pf.ok() && ps.ok());
+    for (uint64_t seed = 0; seed < 3; ++seed) {
+      std::vector<std::string> a, b;
+      eval::EpisodeOptions o;
+      o.max_planner_calls = 10;
+      auto record = [&](std::vector<std::string>& out) {
+        return [&out, &env](const eval::Decision& dec) {
+          out.push_back(format_plan(*env.domain(), dec.plan));
+        };
+      };
+      ASSERT_TRUE(envs::draw_solvable(env, seed, 100).ok());
+      o.on_decision = record(a);
+      auto ra = eval::run_episode(env, **pf, o);
+      ASSERT_TRUE(envs::draw_solvable(env, seed, 100).ok());
+      o.on_decision = record(b);
+      auto rb = eval::run_episode(env, **ps, o);
+      EXPECT_EQ(ra.outcome, rb.outcome);
+      EXPECT_EQ(ra.primitive_actions, rb.primitive_actions);
+      // The printed traces include p(reachable) to 3 decimals; identical decisions are required.
+      EXPECT_EQ(a, b) << models::model_kind_name(kind) << " seed " << seed;
+    }
+  }
+}
+
+TEST(LearnedLoad, ErrorsAreOneLine) {
+  rpn::testing::TempDir dir;
+  auto dk = envs::grid::make_grid_env("doorkey-d2");
+  auto rg = envs::grid::make_grid_env("roomgoal-kd");
+  ASSERT_TRUE(dk.ok() && rg.ok());
+  (*dk)->reset(1);
+  (*rg)->reset(1);
+  // A DoorKey checkpoint on a RoomGoal env: another domain.
+  const auto path = save_model(dir, ModelKind::kRpn, **dk, 3);
+  auto wrong = load_planner_model(path, **rg);
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_EQ(wrong.error().message.find('\n'), std::string::npos);
+  // A missing file.
+  auto missing = load_planner_model(dir / "nope.pt", **dk);
+  ASSERT_FALSE(missing.ok());
+  // A truncated file.
+  {
+    std::ofstream out(dir / "trunc.pt", std::ios::binary);
+    out << "PK\x03\x04 not a checkpoint";
+  }
+  EXPECT_FALSE(load_planner_model(dir / "trunc.pt", **dk).ok());
+  // SS-only / E2E models have no oracle.
+  auto e2e = load_planner_model(save_model(dir, ModelKind::kE2e, **dk, 3), **dk);
+  ASSERT_TRUE(e2e.ok());
+  EXPECT_FALSE(make_learned_oracle(e2e->model).ok());
+}
+
+INSTANTIATE_TEST_SUITE_P(Grid, LearnedTest, ::testing::Values("doorkey-d6", "roomgoal-kdg"));
+
+}  // namespace
+}  // namespace rpn::planning::learned
