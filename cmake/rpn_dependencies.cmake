@@ -20,9 +20,25 @@ if(RPN_WITH_TORCH)
 endif()
 
 if(RPN_WITH_BULLET)
-  # Bullet's own CMake config is broken on Debian; CMake's FindBullet works.
+  # Bullet's own CMake config is broken on Debian; CMake's FindBullet works for the headers. The
+  # kitchen links the float64 variant (libbullet-dev 3.24 ships *-float64 libraries, as PyBullet
+  # is built with BT_USE_DOUBLE_PRECISION): target rpn::bullet carries the define.
   find_package(Bullet MODULE REQUIRED)
+  find_library(RPN_BULLET_COLLISION_F64 NAMES BulletCollision-float64 REQUIRED)
+  find_library(RPN_BULLET_LINEARMATH_F64 NAMES LinearMath-float64 REQUIRED)
+  add_library(rpn::bullet INTERFACE IMPORTED)
+  set_target_properties(rpn::bullet PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${BULLET_INCLUDE_DIRS}"
+    INTERFACE_COMPILE_DEFINITIONS "BT_USE_DOUBLE_PRECISION"
+    INTERFACE_LINK_LIBRARIES "${RPN_BULLET_COLLISION_F64};${RPN_BULLET_LINEARMATH_F64}")
+  # OMPL's config lists boost serialization/filesystem/system (and ode) in OMPL_LIBRARIES.
   find_package(ompl REQUIRED)
+  find_package(Boost REQUIRED COMPONENTS serialization filesystem system)
+  add_library(rpn::ompl INTERFACE IMPORTED)
+  set_target_properties(rpn::ompl PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${OMPL_INCLUDE_DIRS}"
+    INTERFACE_LINK_LIBRARIES "${OMPL_LIBRARIES};Boost::serialization;Boost::filesystem;Boost::system")
+  # Surfaceless EGL + desktop GL 3.3 core through glvnd (libEGL, libOpenGL).
   find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
 endif()
 
