@@ -1,0 +1,171 @@
+// `rpn reproduce grid` end to end at the tiny scale (generate -> train -> evaluate -> tables):
+// every column and planner lands in the tables, a rerun reuses every stage (no retraining), a
+// changed evaluation config redoes only the evaluations, a deleted checkpoint retrains only its
+// model (to the same bytes), and bad input through the binary is a one-line exit-2 error.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+
+#include "cli/cli_util.h"
+#include "rpn/base/files.h"
+#include "rpn/base/hash.h"
+#include "rpn/envs/grid/grid_tasks.h"
+#include "rpn/reproduce/grid_reproduce.h"
+#include "rpn/reproduce/paper.h"
+#include "rpn/reproduce/tables.h"
+
+namespace rpn::reproduce {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kStages = 4 + 8 + 30;  // data, train, eval (5 planners x 6 columns)
+
+struct PipelineRun {
+  ReproduceResult result;
+  std::vector<std::string> log;
+  int reused() const {
+    int n = 0;
+    for (const auto& s : result.stages) n += s.reused ? 1 : 0;
+    return n;
+  }
+  std::map<std::string, bool> reused_by_name() const {
+    std::map<std::string, bool> m;
+    for (const auto& s : result.stages) m[s.name] = s.reused;
+    return m;
+  }
+};
+
+PipelineRun run_pipeline(const envs::TaskRegistry& registry, const fs::path& out,
+                         ReproduceScale scale) {
+  PipelineRun r;
+  ReproduceOptions o;
+  o.out = out;
+  o.scale = scale;
+  o.workers = 2;
+  o.quiet = true;
+  o.paper = rpn::testing::source_dir() / "configs/paper/grid.json";
+  o.command_line = "reproduce_test";
+  o.log = [&r](const std::string& line) { r.log.push_back(line); };
+  auto res = reproduce_grid(registry, o);
+  EXPECT_TRUE(res.ok()) << res.error().message;
+  if (res.ok()) r.result = std::move(*res);
+  return r;
+}
+
+TEST(ReproduceGrid, TinyEndToEndThenReuse) {
+  envs::TaskRegistry registry;
+  envs::grid::register_grid_tasks(registry);
+  rpn::testing::TempDir dir;
+  const fs::path out = dir / "grid";
+
+  // First run: every stage runs.
+  PipelineRun first = run_pipeline(registry, out, tiny_scale());
+  ASSERT_EQ(first.result.stages.size(), static_cast<size_t>(kStages));
+  EXPECT_EQ(first.reused(), 0);
+  for (const char* f :
+       {"table.md", "table.json", "report.html", "data/doorkey-train.h5", "data/roomgoal-val.h5",
+        "runs/roomgoal-e2e/best.pt", "runs/doorkey-rpn/metrics.jsonl", "evals/doorkey-d6-rpn.json",
+        "evals/roomgoal-kdg-oracle.json"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  }
+  auto text = read_file(out / "table.json");
+  ASSERT_TRUE(text.ok());
+  const json table = json::parse(*text);
+  EXPECT_EQ(table["scale"]["name"], "tiny");
+  ASSERT_EQ(table["columns"].size(), grid_columns().size());
+  std::vector<std::string> rows = learned_planners();
+  rows.push_back("oracle");
+  for (const auto& p : rows) {
+    ASSERT_EQ(table["success"][p].size(), grid_columns().size()) << p;
+    for (const auto& cell : table["success"][p]) {
+      EXPECT_GE(cell["mean"].get<double>(), 0.0);
+      EXPECT_LE(cell["mean"].get<double>(), 100.0);
+    }
+    ASSERT_EQ(table["doorkey_d6_breakdown"]["rows"][p].size(), 7u) << p;
+    // Every episode ends in exactly one category.
+    double sum = 0;
+    for (const auto& cell : table["doorkey_d6_breakdown"]["rows"][p])
+      sum += cell["mean"].get<double>();
+    EXPECT_NEAR(sum, 100.0, 1e-6) << p;
+  }
+  // The ground-truth oracle solves the grid tasks (issue: >= 99 % at scale; here 6 trials).
+  for (const auto& cell : table["success"]["oracle"]) EXPECT_GE(cell["mean"].get<double>(), 80.0);
+  EXPECT_EQ(table["success"]["rpn"][2]["paper"].get<double>(), 64.3);
+  EXPECT_EQ(table["provenance"]["data"]["doorkey-train"]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(table["provenance"]["models"]["roomgoal-rpn"]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(table["provenance"]["seeds"]["val_data"].get<uint64_t>(), 1000000u);
+  const json mix = table["provenance"]["data"]["roomgoal-train"]["mix"];
+  EXPECT_EQ(mix["k-d"].get<int>() + mix["d-g"].get<int>(), 40);
+  EXPECT_GT(mix["k-d"].get<int>(), 0);
+  EXPECT_GT(mix["d-g"].get<int>(), 0);
+  auto md = read_file(out / "table.md");
+  ASSERT_TRUE(md.ok());
+  for (const auto& c : grid_columns()) EXPECT_NE(md->find(c.title), std::string::npos) << c.title;
+  for (const auto& p : rows) EXPECT_NE(md->find("| " + planner_title(p) + " |"), std::string::npos);
+  auto html = read_file(out / "report.html");
+  ASSERT_TRUE(html.ok());
+  EXPECT_NE(html->find("<svg"), std::string::npos);
+  EXPECT_NE(html->find("<polyline"), std::string::npos);
+
+  const fs::path best = out / "runs/doorkey-rpn/best.pt";
+  const auto best_time = fs::last_write_time(best);
+  const auto data_time = fs::last_write_time(out / "data/doorkey-train.h5");
+  const auto e2e_sha = sha256_file(out / "runs/doorkey-e2e/best.pt");
+  ASSERT_TRUE(e2e_sha.ok());
+
+  // Rerun: every stage reused, nothing retrained or regenerated, the same table.
+  PipelineRun second = run_pipeline(registry, out, tiny_scale());
+  ASSERT_EQ(second.result.stages.size(), static_cast<size_t>(kStages));
+  EXPECT_EQ(second.reused(), kStages);
+  EXPECT_EQ(fs::last_write_time(best), best_time);
+  EXPECT_EQ(fs::last_write_time(out / "data/doorkey-train.h5"), data_time);
+  EXPECT_EQ(second.result.table["success"], table["success"]);
+  EXPECT_EQ(second.result.table["timing"]["reused_stages"].get<int>(), kStages);
+  EXPECT_NE(second.log[1].find("reused"), std::string::npos) << second.log[1];
+
+  // Another evaluation size: data and models reused, every evaluation redone.
+  ReproduceScale fewer = tiny_scale();
+  fewer.trials = 4;
+  PipelineRun third = run_pipeline(registry, out, fewer);
+  for (const auto& [name, reused] : third.reused_by_name()) {
+    EXPECT_EQ(reused, name.rfind("eval ", 0) != 0) << name;
+  }
+  EXPECT_EQ(fs::last_write_time(best), best_time);
+
+  // A deleted checkpoint retrains that model alone; training is deterministic, so the same bytes
+  // come back and its evaluations stay reused.
+  fs::remove(out / "runs/doorkey-e2e/best.pt");
+  PipelineRun fourth = run_pipeline(registry, out, fewer);
+  for (const auto& [name, reused] : fourth.reused_by_name()) {
+    EXPECT_EQ(reused, name != "train doorkey e2e") << name;
+  }
+  const auto e2e_sha2 = sha256_file(out / "runs/doorkey-e2e/best.pt");
+  ASSERT_TRUE(e2e_sha2.ok());
+  EXPECT_EQ(*e2e_sha2, *e2e_sha);
+}
+
+TEST(ReproduceCli, BadInputIsOneLineExitTwo) {
+  rpn::testing::TempDir dir;
+  ASSERT_TRUE(write_file_atomic(dir / "file", "x").ok());
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"reproduce", "grid", "--scale", "tiny", "--out", (dir / "file" / "o").string()},
+           {"reproduce", "kitchen", "--out", (dir / "o").string()},
+           {"reproduce", "grid", "--scale", "huge", "--out", (dir / "o").string()},
+           {"reproduce", "grid", "--quick", "--scale", "full", "--out", (dir / "o").string()},
+           {"reproduce", "grid", "--workers", "0", "--out", (dir / "o").string()},
+           {"reproduce", "grid", "--paper", (dir / "missing.json").string(), "--out",
+            (dir / "o").string()},
+           {"reproduce", "--out", (dir / "o").string()}}) {
+    const auto r = rpn::testing::run_rpn(args, dir);
+    EXPECT_EQ(r.exit_code, 2) << args[1] << " " << r.err;
+    EXPECT_TRUE(rpn::testing::is_one_line(r.err)) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o"));  // nothing started
+}
+
+}  // namespace
+}  // namespace rpn::reproduce

@@ -1,0 +1,143 @@
+// The paper numbers loader and the grid table builder (src/rpn/reproduce/paper.h, tables.h).
+
+#include "rpn/reproduce/tables.h"
+
+#include <gtest/gtest.h>
+
+#include "rpn/base/files.h"
+#include "rpn/reproduce/paper.h"
+#include "test_util.h"
+
+namespace rpn::reproduce {
+namespace {
+
+using nlohmann::json;
+
+TEST(PaperGrid, LoadsTheRepositoryFile) {
+  auto g = load_paper_grid(rpn::testing::source_dir() / "configs/paper/grid.json");
+  ASSERT_TRUE(g.ok()) << g.error().message;
+  ASSERT_EQ(g->columns.size(), grid_columns().size());
+  for (size_t c = 0; c < g->columns.size(); ++c) EXPECT_EQ(g->columns[c], grid_columns()[c].key);
+  for (const auto& p : learned_planners()) ASSERT_TRUE(g->success.count(p)) << p;
+  // grid.md 10: RPN 99.1 / 91.9 / 64.3 / 98.7 / 99.9 / 98.8.
+  EXPECT_DOUBLE_EQ(g->success["rpn"][2], 64.3);
+  EXPECT_DOUBLE_EQ(g->success["e2e"][5], 3.2);
+  ASSERT_EQ(g->breakdown_columns.size(), 7u);
+  EXPECT_EQ(g->breakdown_columns[3], "max_iter");
+  EXPECT_FALSE(g->doorkey_d6_breakdown["e2e"][1].has_value());  // "/"
+  EXPECT_DOUBLE_EQ(*g->doorkey_d6_breakdown["rpn"][2], 21.3);
+  EXPECT_TRUE(default_paper_grid_path().string().ends_with("configs/paper/grid.json"));
+}
+
+TEST(PaperGrid, BadFilesAreOneLineErrors) {
+  rpn::testing::TempDir dir;
+  auto check = [&](const std::string& text, const std::string& needle) {
+    ASSERT_TRUE(write_file_atomic(dir / "p.json", text).ok());
+    auto g = load_paper_grid(dir / "p.json");
+    ASSERT_FALSE(g.ok()) << text;
+    EXPECT_NE(g.error().message.find(needle), std::string::npos) << g.error().message;
+    EXPECT_EQ(g.error().message.find('\n'), std::string::npos) << g.error().message;
+  };
+  check("{", "not JSON");
+  check("[]", "not a JSON object");
+  check(R"({"columns": ["a"], "breakdown_columns": ["s"]})", "'success'");
+  check(R"({"columns": ["a", "b"], "breakdown_columns": ["s"], "success": {"rpn": [1]},
+            "doorkey_d6_breakdown": {"rpn": [1]}})",
+        "2 values");
+  check(R"({"columns": ["a"], "breakdown_columns": ["s"], "success": {"rpn": [101]},
+            "doorkey_d6_breakdown": {"rpn": [1]}})",
+        "outside [0, 100]");
+  check(R"({"columns": ["a"], "breakdown_columns": ["s"], "success": {"rpn": [null]},
+            "doorkey_d6_breakdown": {"rpn": [null]}})",
+        "expected a number");
+  EXPECT_FALSE(load_paper_grid(dir / "missing.json").ok());
+}
+
+TEST(Departs, ErrorBarPlusPaperRounding) {
+  EXPECT_FALSE(departs(64.0, 0.5, 64.3));
+  EXPECT_TRUE(departs(60.0, 0.5, 64.3));
+  EXPECT_FALSE(departs(99.13, 0.0, 99.1));
+  EXPECT_TRUE(departs(99.3, 0.1, 99.1));
+}
+
+// An eval results JSON (eval::report_to_json's fields that the table reads).
+json fake_eval(double success, double se, double max_step) {
+  json errors = json::object();
+  for (const char* k : {"all_sat", "no_prec", "max_iter", "controller", "bad_goal"}) {
+    errors[k] = {{"mean", 0.0}, {"se", 0.0}};
+  }
+  errors["max_step"] = {{"mean", max_step}, {"se", 0.01}};
+  return {{"success_rate", {{"mean", success}, {"se", se}}},
+          {"errors", errors},
+          {"path", "evals/x.json"},
+          {"sha256", "00"}};
+}
+
+TEST(BuildTables, EveryColumnAndPlannerOursBesideThePaper) {
+  TableInputs in;
+  in.scale = tiny_scale();
+  auto paper = load_paper_grid(rpn::testing::source_dir() / "configs/paper/grid.json");
+  ASSERT_TRUE(paper.ok());
+  in.paper = *paper;
+  std::vector<std::string> rows = learned_planners();
+  rows.push_back("oracle");
+  for (const auto& c : grid_columns()) {
+    for (size_t p = 0; p < rows.size(); ++p) {
+      const double s = rows[p] == "oracle" ? 1.0 : 0.1 * static_cast<double>(p + 1);
+      in.evals[c.key + " " + rows[p]] = fake_eval(s, 0.02, 1.0 - s);
+    }
+  }
+  in.data["roomgoal-train"] = {
+      {"path", "data/roomgoal-train.h5"}, {"sha256", "ab"}, {"mix", {{"k-d", 21}, {"d-g", 19}}}};
+  in.models["doorkey-rpn"] = {{"path", "runs/doorkey-rpn/best.pt"},
+                              {"sha256", "cd"},
+                              {"epochs_done", 2},
+                              {"best_epoch", 1}};
+  in.metrics["doorkey-rpn"] = {
+      json{{"epoch", 1}, {"train", {{"loss", 2.0}}}, {"val", {{"loss", 2.5}}}},
+      json{{"epoch", 2}, {"train", {{"loss", 1.0}}}, {"val", {{"loss", 1.5}}}}};
+  in.stages = {{"data doorkey-train", true, 0.1, "data/doorkey-train.h5"}};
+  in.provenance = {{"git_revision", "abc1234"}, {"command", "rpn reproduce grid"}};
+
+  auto t = build_tables(in);
+  ASSERT_TRUE(t.ok()) << t.error().message;
+  const json& j = t->table;
+  ASSERT_EQ(j["columns"].size(), 6u);
+  for (const auto& p : rows) {
+    ASSERT_EQ(j["success"][p].size(), 6u) << p;
+  }
+  // RPN is row 4 -> 40 % ours vs 64.3 at D=6: a departure; the oracle has no paper number.
+  EXPECT_DOUBLE_EQ(j["success"]["rpn"][2]["mean"].get<double>(), 40.0);
+  EXPECT_DOUBLE_EQ(j["success"]["rpn"][2]["se"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(j["success"]["rpn"][2]["paper"].get<double>(), 64.3);
+  EXPECT_TRUE(j["success"]["rpn"][2]["departs"].get<bool>());
+  EXPECT_TRUE(j["success"]["oracle"][0]["paper"].is_null());
+  EXPECT_DOUBLE_EQ(j["doorkey_d6_breakdown"]["rows"]["rpn"][6]["mean"].get<double>(), 60.0);
+  EXPECT_DOUBLE_EQ(j["doorkey_d6_breakdown"]["rows"]["rpn"][6]["paper"].get<double>(), 3.3);
+  EXPECT_TRUE(j["doorkey_d6_breakdown"]["rows"]["e2e"][1]["paper"].is_null());
+  EXPECT_EQ(j["provenance"]["git_revision"], "abc1234");
+  EXPECT_EQ(j["provenance"]["models"]["doorkey-rpn"]["sha256"], "cd");
+
+  const std::string& md = t->markdown;
+  for (const auto& c : grid_columns()) EXPECT_NE(md.find(c.title), std::string::npos) << c.title;
+  EXPECT_NE(md.find("| RPN | 40.0 ± 2.0 † |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| RPN (paper) | 99.1 | 91.9 | 64.3 | 98.7 | 99.9 | 98.8 |"),
+            std::string::npos);
+  EXPECT_NE(md.find("| Oracle | 100.0 ± 2.0 |"), std::string::npos);
+  EXPECT_NE(md.find("21 k-d + 19 d-g of 40"), std::string::npos);
+  EXPECT_NE(md.find("| E2E (paper) | 0.0 | / | / | / | 0.3 | 92.6 | 7.1 |"), std::string::npos);
+
+  const std::string& html = t->html;
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("<polyline"), std::string::npos);  // the training curve
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+
+  // A missing evaluation is an error naming it.
+  in.evals.erase("roomgoal-kdg oracle");
+  auto bad = build_tables(in);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("oracle on roomgoal-kdg"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rpn::reproduce
