@@ -19,6 +19,17 @@ struct Benchmark {
 
 // Add one line per benchmark kind.
 const std::vector<Benchmark> kBenchmarks = {
+    {"grid", "grid resets, expert demos and A* searches per cpu-s (doorkey-d2)", bench_grid},
+    {"generate", "labelled demos written to disk per CPU-s, one worker (doorkey-d2/d6, roomgoal-train)", bench_generate},
+    {"eval", "evaluation episodes/s per core and planning latency (doorkey-d6)", bench_eval},
+    {"graph", "subgoal serializations (cliques, block DAG, order) per cpu-s, K = 5..20", bench_graph},
+    {"image", "PNG and GIF encoding, frames per cpu-s (320 x 320)", bench_image},
+#ifdef RPN_WITH_BULLET
+    {"kitchen", "kitchen-i3-d2 expert episodes/s per core (teleport, motion planning), render fps", bench_kitchen},
+#endif
+#ifdef RPN_WITH_TORCH
+    {"train", "training steps (batch 128) per CPU-s per model on generated doorkey-d2", bench_train},
+#endif
 };
 
 }  // namespace

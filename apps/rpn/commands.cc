@@ -13,8 +13,16 @@ int report_error(std::string_view command, const Error& error, int code) {
 const std::vector<Command>& all_commands() {
   static const std::vector<Command> commands = {
       {"list", "list the tasks, domains and models", cmd_list},
+      {"generate", "record expert demonstrations with labels into an HDF5 dataset", cmd_generate},
       {"goal", "validate a goal against a domain and print its canonical form", cmd_goal},
       {"bench", "throughput benchmarks (rates per CPU-second)", cmd_bench},
+      {"eval", "evaluate a planner on seeded expert-solvable instances of a task", cmd_eval},
+      {"plan", "run one episode and print every decision's regression trace", cmd_plan},
+      {"render", "draw a task instance (ASCII on stdout, PNG with --out)", cmd_render},
+#ifdef RPN_WITH_TORCH
+      {"train", "train a planner network (rpn, ss-only, rp-only, e2e) on a dataset", cmd_train},
+      {"reproduce", "reproduce the paper's grid table: data, training, evaluation", cmd_reproduce},
+#endif
   };
   return commands;
 }

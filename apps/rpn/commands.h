@@ -37,5 +37,18 @@ const std::vector<Command>& all_commands();
 int cmd_goal(const Context& ctx);
 int cmd_list(const Context& ctx);
 int cmd_bench(const Context& ctx);
+int cmd_eval(const Context& ctx);
+int cmd_plan(const Context& ctx);
+int cmd_generate(const Context& ctx);
+int bench_generate(const Context& ctx);
+int cmd_render(const Context& ctx);
+int bench_grid(const Context& ctx);
+int bench_eval(const Context& ctx);
+int bench_graph(const Context& ctx);
+int bench_image(const Context& ctx);
+int bench_kitchen(const Context& ctx);  // RPN_WITH_BULLET builds only
+int cmd_train(const Context& ctx);   // RPN_WITH_TORCH builds only
+int bench_train(const Context& ctx); // RPN_WITH_TORCH builds only
+int cmd_reproduce(const Context& ctx);  // RPN_WITH_TORCH builds only
 
 }  // namespace rpn::cli

@@ -9,6 +9,10 @@
 
 #include "commands.h"
 #include "rpn/base/check.h"
+#include "rpn/envs/grid/grid_tasks.h"
+#ifdef RPN_WITH_BULLET
+#include "rpn/envs/kitchen/kitchen_tasks.h"
+#endif
 #include "rpn/envs/task_registry.h"
 
 namespace {
@@ -27,6 +31,10 @@ void print_help() {
 rpn::envs::TaskRegistry build_registry() {
   rpn::envs::TaskRegistry registry;
   // Domains register their tasks here, explicitly (no static self-registration).
+  rpn::envs::grid::register_grid_tasks(registry);
+#ifdef RPN_WITH_BULLET
+  rpn::envs::kitchen::register_kitchen_tasks(registry);
+#endif
   return registry;
 }
 

@@ -1,1 +1,5 @@
-# tests of the module, added with it
+# End-to-end tests of the rpn binary.
+rpn_add_test(cli_tests SOURCES cli_test.cc DEPS rpn_base)
+add_dependencies(cli_tests rpn)
+rpn_add_test(cli_grid_tests SOURCES grid_cli_test.cc DEPS rpn_viz)
+add_dependencies(cli_grid_tests rpn)
