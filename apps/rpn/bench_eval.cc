@@ -47,12 +47,9 @@ int bench_eval(const Context& ctx) {
       .value("serialization", "paper or reference", "paper")
       .value("max-depth", "regression depth M", "10")
       .toggle("plain-torch", "libtorch instead of the plain-C++ evaluator");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("bench", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   const std::string task = *flags->get("task");
   auto probe = ctx.tasks.make(task);
   if (!probe.ok()) return report_error("bench", probe.error());

@@ -21,12 +21,9 @@ int bench_generate(const Context& ctx) {
   parser.value("demos", "demonstrations per task", "2000")
       .value("tasks", "comma-separated tasks", "doorkey-d2,doorkey-d6,roomgoal-train")
       .value("seed", "base seed", "0");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("bench", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   auto demos = flags->get_int("demos", 1, 10'000'000);
   if (!demos.ok()) return report_error("bench", demos.error());
   auto seed = flags->get_int("seed", 0, INT64_MAX);

@@ -45,12 +45,9 @@ int bench_graph(const Context& ctx) {
                     "serialize_blocks calls per CPU-second on random dependency graphs with\n"
                     "K = 5, 10, 15, 20 atoms: well-formed block structures and noisy graphs.");
   parser.value("graphs", "distinct random graphs per K", "2000");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("bench", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   auto graphs = flags->get_int("graphs", 1, 10'000'000);
   if (!graphs.ok()) return report_error("bench", graphs.error());
   const int n = static_cast<int>(*graphs);

@@ -18,12 +18,9 @@ int bench_grid(const Context& ctx) {
                     "Grid throughput on one core, per CPU-second: instance draws, expert\n"
                     "demonstrations with per-step observations, and A* searches.");
   parser.value("task", "a grid task", "doorkey-d2").value("demos", "demonstrations", "5000");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("bench", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   auto demos = flags->get_int("demos", 1, 100'000'000);
   if (!demos.ok()) return report_error("bench", demos.error());
   auto made = envs::grid::make_grid_env(*flags->get("task"));

@@ -43,12 +43,9 @@ int bench_image(const Context& ctx) {
                     "PNG and GIF encoding per CPU-second on 320 x 320 frames: grid-like\n"
                     "(flat colours, exact palette) and noise (colour cube).");
   parser.value("frames", "frames per measurement", "50");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("bench", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   auto frames_flag = flags->get_int("frames", 1, 100'000);
   if (!frames_flag.ok()) return report_error("bench", frames_flag.error());
   const int n = static_cast<int>(*frames_flag);

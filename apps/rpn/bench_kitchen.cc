@@ -151,12 +151,9 @@ int bench_kitchen(const Context& ctx) {
       .value("frames", "frames rendered for the fps figures", "300")
       .value("task", "kitchen task", "kitchen-i3-d2")
       .value("seed", "base seed", "0");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("bench", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   auto demos = flags->get_int("demos", 1, 1'000'000);
   if (!demos.ok()) return report_error("bench", demos.error());
   auto planned = flags->get_int("planned-demos", 0, 1'000'000);

@@ -33,12 +33,9 @@ int bench_train(const Context& ctx) {
       .value("threads", "torch intra-op threads", "1")
       .value("workers", "batch-building threads", "1")
       .value("seed", "seed", "0");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("bench train", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   auto demos = flags->get_int("demos", 1, 1000000);
   auto steps = flags->get_int("steps", 1, 1000000);
   auto batch = flags->get_int("batch", 1, 65536);

@@ -30,12 +30,9 @@ int cmd_eval(const Context& ctx) {
       .toggle("force", "overwrite an existing --out file")
       .toggle("progress", "show a progress bar on stderr");
   add_planner_flags(parser);
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("eval", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   auto task = flags->require("task");
   if (!task.ok()) return report_error("eval", task.error());
   auto probe = ctx.tasks.make(*task);

@@ -25,12 +25,9 @@ int cmd_generate(const Context& ctx) {
       .toggle("force", "overwrite an existing output (and discard shards of an earlier run)")
       .toggle("quiet", "no progress bar")
       .toggle("teleport", "kitchen: skip motion planning (poses are still collision-checked)");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("generate", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   data::GenerateOptions o;
   auto task = flags->require("task");
   if (!task.ok()) return report_error("generate", task.error());

@@ -9,12 +9,9 @@ namespace rpn::cli {
 
 int cmd_list(const Context& ctx) {
   FlagParser parser("list", "", "List the tasks (for --task) and domains (for --domain).");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("list", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   std::printf("tasks:\n");
   for (const auto& t : ctx.tasks.tasks()) {
     std::printf("  %-16s %-9s %s\n", t.name.c_str(), t.domain.c_str(), t.description.c_str());

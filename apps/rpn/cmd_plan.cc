@@ -66,12 +66,9 @@ int cmd_plan(const Context& ctx) {
       .value("max-calls", "planner calls (0: the task's limit)", "0")
       .value("frames", "directory for one PNG per primitive step and episode.gif");
   add_planner_flags(parser);
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("plan", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   auto task = flags->require("task");
   if (!task.ok()) return report_error("plan", task.error());
   auto env_r = ctx.tasks.make(*task);

@@ -74,12 +74,9 @@ int cmd_render(const Context& ctx) {
       .value("out", "PNG file to write")
       .toggle("expert", "run the expert, then draw the final state")
       .toggle("episode", "with --out: an animated GIF of the expert's episode (OUT.gif)");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("render", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   auto task = flags->require("task");
   if (!task.ok()) return report_error("render", task.error());
   auto seed = flags->get_int("seed", 0, INT64_MAX);

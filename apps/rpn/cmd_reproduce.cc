@@ -36,12 +36,9 @@ int cmd_reproduce(const Context& ctx) {
       .value("paper", "the paper's numbers (JSON)", reproduce::default_paper_grid_path().string())
       .toggle("force", "redo every stage")
       .toggle("quiet", "no progress bars (stage lines are still printed)");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("reproduce", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
   const std::string what = flags->positional()[0];
   if (what != "grid") {
     return report_error("reproduce",

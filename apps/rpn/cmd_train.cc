@@ -76,12 +76,9 @@ int cmd_train(const Context& ctx) {
       .toggle("resume", "continue the run in --out from its last checkpoint")
       .toggle("force", "replace an existing run directory")
       .toggle("quiet", "no progress bar");
-  auto flags = parser.parse(ctx.args);
-  if (!flags.ok()) return report_error("train", flags.error());
-  if (flags->help_requested()) {
-    std::printf("%s", parser.help().c_str());
-    return kExitOk;
-  }
+  int exit_code = kExitOk;
+  auto flags = parse_or_exit(parser, ctx, exit_code);
+  if (!flags) return exit_code;
 
   // Flags -> TrainOptions, validated once.
   train::TrainOptions opts;

@@ -1,6 +1,7 @@
 #include "commands.h"
 
 #include <cstdio>
+#include <utility>
 
 namespace rpn::cli {
 
@@ -8,6 +9,20 @@ int report_error(std::string_view command, const Error& error, int code) {
   std::fprintf(stderr, "rpn %.*s: %s\n", static_cast<int>(command.size()), command.data(),
                error.message.c_str());
   return code;
+}
+
+std::optional<Flags> parse_or_exit(const FlagParser& parser, const Context& ctx, int& exit_code) {
+  auto flags = parser.parse(ctx.args);
+  if (!flags.ok()) {
+    exit_code = report_error(parser.command(), flags.error());
+    return std::nullopt;
+  }
+  if (flags->help_requested()) {
+    std::printf("%s", parser.help().c_str());
+    exit_code = kExitOk;
+    return std::nullopt;
+  }
+  return std::move(flags).value();
 }
 
 const std::vector<Command>& all_commands() {

@@ -2,9 +2,12 @@
 // The rpn subcommands. Each lives in its own cmd_<name>.cc and is listed once in commands.cc.
 // Exit codes (docs/cli.md): 0 ok, 1 runtime failure, 2 usage or input error, 70 internal error.
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "flags.h"
 
 #include "rpn/base/result.h"
 #include "rpn/envs/task_registry.h"
@@ -24,6 +27,10 @@ struct Context {
 
 // Prints "rpn <command>: <message>" on one line to stderr and returns `code`.
 int report_error(std::string_view command, const Error& error, int code = kExitUsage);
+
+// Parses a command's flags. nullopt means "return exit_code now": after printing --help
+// (kExitOk), or after reporting a usage error as one line "rpn <command>: ..." (kExitUsage).
+std::optional<Flags> parse_or_exit(const FlagParser& parser, const Context& ctx, int& exit_code);
 
 struct Command {
   std::string name;
