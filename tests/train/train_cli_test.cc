@@ -2,6 +2,13 @@
 // overwrite, resume, and one-line errors with exit code 2 for bad input.
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include <torch/torch.h>
 
 #include "cli/cli_util.h"
 #include "rpn/models/checkpoint.h"
@@ -73,6 +80,64 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
       dir);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(one_line(r.err)) << r.err;
+}
+
+// A run killed with SIGKILL mid-training resumes from its last complete epoch and ends with the
+// same weights as an uninterrupted run.
+TEST(TrainCli, KilledRunResumesToTheSameWeights) {
+  TempDir dir;
+  const auto data = (dir / "d.h5").string(), val = (dir / "v.h5").string();
+  ASSERT_EQ(run_rpn({"generate", "--task", "doorkey-d2", "--demos", "100", "--seed", "0", "--out",
+                     data, "--quiet"},
+                    dir)
+                .exit_code,
+            0);
+  ASSERT_EQ(run_rpn({"generate", "--task", "doorkey-d2", "--demos", "5", "--seed", "1000000",
+                     "--out", val, "--quiet"},
+                    dir)
+                .exit_code,
+            0);
+  const std::string epochs = "12";
+  auto train_args = [&](const std::string& out) {
+    return std::vector<std::string>{"train", "--model", "rpn", "--data", data, "--val", val,
+                                    "--out", out, "--epochs", epochs, "--quiet"};
+  };
+  const auto ref = (dir / "ref").string();
+  ASSERT_EQ(run_rpn(train_args(ref), dir).exit_code, 0);
+
+  // The same run in the background, killed as soon as its first checkpoint exists.
+  const auto run = dir / "run";
+  std::string cmd = shell_quote((binary_dir() / "rpn").string());
+  for (const auto& a : train_args(run.string())) cmd.append(" ").append(shell_quote(a));
+  cmd.append(" </dev/null >/dev/null 2>&1 & echo $!");
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  long pid = 0;
+  ASSERT_EQ(std::fscanf(p, "%ld", &pid), 1);
+  pclose(p);
+  for (int i = 0; i < 60000 && !std::filesystem::exists(run / "epoch_1.pt"); ++i) {
+    usleep(1000);
+  }
+  ASSERT_TRUE(std::filesystem::exists(run / "epoch_1.pt"));
+  ASSERT_EQ(kill(static_cast<pid_t>(pid), SIGKILL), 0);
+  while (kill(static_cast<pid_t>(pid), 0) == 0) usleep(1000);  // gone (reaped by init)
+  ASSERT_FALSE(std::filesystem::exists(run / ("epoch_" + epochs + ".pt")))
+      << "the run finished before it was killed";
+
+  auto resumed = train_args(run.string());
+  resumed.push_back("--resume");
+  auto r = run_rpn(resumed, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto a = models::load_checkpoint(dir / "ref" / ("epoch_" + epochs + ".pt"));
+  auto b = models::load_checkpoint(run / ("epoch_" + epochs + ".pt"));
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  const auto pa = a->net->named_parameters();
+  const auto pb = b->net->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& item : pa) {
+    EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
+  }
 }
 
 }  // namespace
