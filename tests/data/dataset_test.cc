@@ -186,20 +186,7 @@ TEST(Dataset, ContentHashPin) {
   ASSERT_TRUE(write_dataset(tmp / "pin.h5", toy_dataset(8)).ok());
   auto d = read_dataset(tmp / "pin.h5");
   ASSERT_TRUE(d.ok());
-  Hasher h;
-  h.add_span<int64_t>(d->episode_offset);
-  h.add_span<uint64_t>(d->episode_seed);
-  h.add_span<int32_t>(d->action);
-  h.add_span<uint8_t>(d->observation);
-  h.add_span<uint8_t>(d->symbolic);
-  h.add_span<int64_t>(d->level_offset);
-  h.add_span<uint8_t>(d->goal);
-  h.add_span<uint8_t>(d->goal_mask);
-  h.add_span<uint8_t>(d->focus);
-  h.add_span<uint8_t>(d->reachable);
-  h.add_span<int32_t>(d->satisfied);
-  h.add_span<int32_t>(d->dependency);
-  EXPECT_EQ(h.hex(), "d57e9d59c6f4c016") << "steps " << d->num_steps();
+  EXPECT_EQ(content_hash(*d), "d57e9d59c6f4c016") << "steps " << d->num_steps();
 }
 
 // Bad files give one-line errors naming the file, never a crash.

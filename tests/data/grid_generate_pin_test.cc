@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include "rpn/base/hash.h"
 #include "rpn/data/dataset.h"
 #include "rpn/data/generate.h"
 #include "rpn/envs/grid/grid_tasks.h"
@@ -32,20 +31,7 @@ std::string content_hash(const std::string& task, int workers) {
   auto d = read_dataset(o.out);
   EXPECT_TRUE(d.ok());
   if (!d.ok()) return "";
-  Hasher h;
-  h.add_span<int64_t>(d->episode_offset);
-  h.add_span<uint64_t>(d->episode_seed);
-  h.add_span<int32_t>(d->action);
-  h.add_span<uint8_t>(d->observation);
-  h.add_span<uint8_t>(d->symbolic);
-  h.add_span<int64_t>(d->level_offset);
-  h.add_span<uint8_t>(d->goal);
-  h.add_span<uint8_t>(d->goal_mask);
-  h.add_span<uint8_t>(d->focus);
-  h.add_span<uint8_t>(d->reachable);
-  h.add_span<int32_t>(d->satisfied);
-  h.add_span<int32_t>(d->dependency);
-  return h.hex();
+  return content_hash(*d);
 }
 
 TEST(GridGeneratePin, FirstHundredDoorKeyEpisodes) {

@@ -7,6 +7,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <string>
+#include <utility>
 
 #include <torch/torch.h>
 
@@ -16,21 +18,27 @@
 namespace rpn::testing {
 namespace {
 
-bool one_line(const std::string& s) { return !s.empty() && s.find('\n') == s.size() - 1; }
-
-TEST(TrainCli, GenerateTrainResumeAndErrors) {
-  TempDir dir;
+// Generates a doorkey-d2 training set of `demos` demonstrations and a 5-demonstration validation
+// set from a disjoint seed range into `dir`; returns their paths.
+std::pair<std::string, std::string> generate_data(const TempDir& dir, int demos) {
   const auto data = (dir / "d.h5").string(), val = (dir / "v.h5").string();
-  ASSERT_EQ(run_rpn({"generate", "--task", "doorkey-d2", "--demos", "20", "--seed", "0", "--out",
-                     data, "--quiet"},
+  EXPECT_EQ(run_rpn({"generate", "--task", "doorkey-d2", "--demos", std::to_string(demos), "--seed",
+                     "0", "--out", data, "--quiet"},
                     dir)
                 .exit_code,
             0);
-  ASSERT_EQ(run_rpn({"generate", "--task", "doorkey-d2", "--demos", "5", "--seed", "1000000",
+  EXPECT_EQ(run_rpn({"generate", "--task", "doorkey-d2", "--demos", "5", "--seed", "1000000",
                      "--out", val, "--quiet"},
                     dir)
                 .exit_code,
             0);
+  return {data, val};
+}
+
+TEST(TrainCli, GenerateTrainResumeAndErrors) {
+  TempDir dir;
+  const auto [data, val] = generate_data(dir, 20);
+  ASSERT_FALSE(::testing::Test::HasFailure());
   const auto run = (dir / "run").string();
   auto r = run_rpn({"train", "--model", "rpn", "--data", data, "--val", val, "--out", run,
                     "--epochs", "2", "--stop-after", "1", "--quiet"},
@@ -41,7 +49,7 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
   // An existing run is never overwritten without --force.
   r = run_rpn({"train", "--data", data, "--val", val, "--out", run, "--quiet"}, dir);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_TRUE(one_line(r.err)) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
   EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
 
   // Resume to epoch 2.
@@ -68,7 +76,7 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
        }) {
     r = run_rpn(args, dir);
     EXPECT_EQ(r.exit_code, 2) << args[2] << ": " << r.err;
-    EXPECT_TRUE(one_line(r.err)) << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
   }
   // A truncated dataset file.
   {
@@ -79,24 +87,15 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
       {"train", "--data", (dir / "cut.h5").string(), "--val", val, "--out", (dir / "g").string()},
       dir);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_TRUE(one_line(r.err)) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
 }
 
 // A run killed with SIGKILL mid-training resumes from its last complete epoch and ends with the
 // same weights as an uninterrupted run.
 TEST(TrainCli, KilledRunResumesToTheSameWeights) {
   TempDir dir;
-  const auto data = (dir / "d.h5").string(), val = (dir / "v.h5").string();
-  ASSERT_EQ(run_rpn({"generate", "--task", "doorkey-d2", "--demos", "100", "--seed", "0", "--out",
-                     data, "--quiet"},
-                    dir)
-                .exit_code,
-            0);
-  ASSERT_EQ(run_rpn({"generate", "--task", "doorkey-d2", "--demos", "5", "--seed", "1000000",
-                     "--out", val, "--quiet"},
-                    dir)
-                .exit_code,
-            0);
+  const auto [data, val] = generate_data(dir, 100);
+  ASSERT_FALSE(::testing::Test::HasFailure());
   const std::string epochs = "12";
   auto train_args = [&](const std::string& out) {
     return std::vector<std::string>{"train", "--model", "rpn", "--data", data, "--val", val,

@@ -11,6 +11,7 @@
 
 #include "rpn/base/check.h"
 #include "rpn/base/files.h"
+#include "rpn/base/hash.h"
 
 namespace rpn::data {
 
@@ -1134,6 +1135,23 @@ Status read_dataset_into(const std::filesystem::path& path, Dataset* out) {
   if (!file.ok()) return file.error();
   Reader r(file->get(), path.string(), file_bytes(path));
   return read_contents(r, file->get(), out);
+}
+
+std::string content_hash(const Dataset& d) {
+  Hasher h;
+  h.add_span<int64_t>(d.episode_offset);
+  h.add_span<uint64_t>(d.episode_seed);
+  h.add_span<int32_t>(d.action);
+  h.add_span<uint8_t>(d.observation);
+  h.add_span<uint8_t>(d.symbolic);
+  h.add_span<int64_t>(d.level_offset);
+  h.add_span<uint8_t>(d.goal);
+  h.add_span<uint8_t>(d.goal_mask);
+  h.add_span<uint8_t>(d.focus);
+  h.add_span<uint8_t>(d.reachable);
+  h.add_span<int32_t>(d.satisfied);
+  h.add_span<int32_t>(d.dependency);
+  return h.hex();
 }
 
 }  // namespace rpn::data

@@ -184,4 +184,9 @@ Status read_dataset_into(const std::filesystem::path& path, Dataset* out);
 Result<DatasetInfo> read_dataset_info(const std::filesystem::path& path);
 Result<DatasetSizes> read_dataset_sizes(const std::filesystem::path& path);
 
+// A 16-hex-digit hash of the recorded content (episode offsets and seeds, actions, observations,
+// symbolic states, levels, goals, masks, focus, reachable, satisfied and dependency rows), not of
+// the file: equal for equal data whatever the git revision recorded in the file's attributes.
+std::string content_hash(const Dataset& dataset);
+
 }  // namespace rpn::data
