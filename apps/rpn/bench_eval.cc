@@ -24,7 +24,7 @@ int run_one(const Context& ctx, const std::string& task, int episodes,
   const auto& registry = ctx.tasks;
   auto r = eval::evaluate(
       o, [&registry, task]() { return registry.make(task); }, sel.factory);
-  if (!r.ok()) return report_error("bench", r.error(), kExitFailure);
+  if (!r.ok()) return report_error("bench eval", r.error(), kExitFailure);
   std::printf(
       "%-8s %-12s %5d episodes  %8.1f episodes/cpu-s  success %5.1f %%  "
       "plan p50 %.4f ms  p99 %.4f ms  (%lld decisions, %.1f calls/episode)\n",
@@ -52,10 +52,10 @@ int bench_eval(const Context& ctx) {
   if (!flags) return exit_code;
   const std::string task = *flags->get("task");
   auto probe = ctx.tasks.make(task);
-  if (!probe.ok()) return report_error("bench", probe.error());
+  if (!probe.ok()) return report_error("bench eval", probe.error());
   (*probe)->reset(0);
   auto episodes = flags->get_int("episodes", 1, 10'000'000);
-  if (!episodes.ok()) return report_error("bench", episodes.error());
+  if (!episodes.ok()) return report_error("bench eval", episodes.error());
 
   // The oracle planner (no model).
   FlagParser oracle_parser("bench eval", "", "");
@@ -63,9 +63,9 @@ int bench_eval(const Context& ctx) {
   auto oracle_flags =
       oracle_parser.parse({"--planner", "oracle", "--serialization", *flags->get("serialization"),
                            "--max-depth", *flags->get("max-depth")});
-  if (!oracle_flags.ok()) return report_error("bench", oracle_flags.error());
+  if (!oracle_flags.ok()) return report_error("bench eval", oracle_flags.error());
   auto oracle = select_planner(*oracle_flags, **probe);
-  if (!oracle.ok()) return report_error("bench", oracle.error());
+  if (!oracle.ok()) return report_error("bench eval", oracle.error());
   if (int rc = run_one(ctx, task, static_cast<int>(*episodes), *oracle); rc != kExitOk) return rc;
 
   if (flags->has("model")) {
@@ -74,9 +74,9 @@ int bench_eval(const Context& ctx) {
                                      "--max-depth",     *flags->get("max-depth")};
     if (flags->has("plain-torch")) args.push_back("--plain-torch");
     auto model_flags = oracle_parser.parse(args);
-    if (!model_flags.ok()) return report_error("bench", model_flags.error());
+    if (!model_flags.ok()) return report_error("bench eval", model_flags.error());
     auto model = select_planner(*model_flags, **probe);
-    if (!model.ok()) return report_error("bench", model.error());
+    if (!model.ok()) return report_error("bench eval", model.error());
     if (int rc = run_one(ctx, task, static_cast<int>(*episodes), *model); rc != kExitOk) return rc;
   }
   return kExitOk;

@@ -25,9 +25,9 @@ int bench_generate(const Context& ctx) {
   auto flags = parse_or_exit(parser, ctx, exit_code);
   if (!flags) return exit_code;
   auto demos = flags->get_int("demos", 1, 10'000'000);
-  if (!demos.ok()) return report_error("bench", demos.error());
+  if (!demos.ok()) return report_error("bench generate", demos.error());
   auto seed = flags->get_int("seed", 0, INT64_MAX);
-  if (!seed.ok()) return report_error("bench", seed.error());
+  if (!seed.ok()) return report_error("bench generate", seed.error());
   std::vector<std::string> tasks;
   {
     std::stringstream ss(*flags->get("tasks"));
@@ -37,7 +37,7 @@ int bench_generate(const Context& ctx) {
   }
   for (const auto& t : tasks) {
     if (ctx.tasks.find(t) == nullptr) {
-      return report_error("bench",
+      return report_error("bench generate",
                           Error{"unknown task '" + t + "' (valid: " + ctx.tasks.names() + ")"});
     }
   }
@@ -59,7 +59,7 @@ int bench_generate(const Context& ctx) {
     o.quiet = true;
     auto stats = data::generate_dataset(ctx.tasks, o);
     if (!stats.ok()) {
-      rc = report_error("bench", stats.error(), kExitFailure);
+      rc = report_error("bench generate", stats.error(), kExitFailure);
       break;
     }
     const double kib = static_cast<double>(std::filesystem::file_size(o.out)) / 1024.0;

@@ -49,7 +49,7 @@ int bench_graph(const Context& ctx) {
   auto flags = parse_or_exit(parser, ctx, exit_code);
   if (!flags) return exit_code;
   auto graphs = flags->get_int("graphs", 1, 10'000'000);
-  if (!graphs.ok()) return report_error("bench", graphs.error());
+  if (!graphs.ok()) return report_error("bench graph", graphs.error());
   const int n = static_cast<int>(*graphs);
 
   for (const bool noisy : {false, true}) {

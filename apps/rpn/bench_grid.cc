@@ -22,9 +22,9 @@ int bench_grid(const Context& ctx) {
   auto flags = parse_or_exit(parser, ctx, exit_code);
   if (!flags) return exit_code;
   auto demos = flags->get_int("demos", 1, 100'000'000);
-  if (!demos.ok()) return report_error("bench", demos.error());
+  if (!demos.ok()) return report_error("bench grid", demos.error());
   auto made = envs::grid::make_grid_env(*flags->get("task"));
-  if (!made.ok()) return report_error("bench", made.error());
+  if (!made.ok()) return report_error("bench grid", made.error());
   envs::grid::GridEnv& env = **made;
   const int n = static_cast<int>(*demos);
 

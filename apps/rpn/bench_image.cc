@@ -47,7 +47,7 @@ int bench_image(const Context& ctx) {
   auto flags = parse_or_exit(parser, ctx, exit_code);
   if (!flags) return exit_code;
   auto frames_flag = flags->get_int("frames", 1, 100'000);
-  if (!frames_flag.ok()) return report_error("bench", frames_flag.error());
+  if (!frames_flag.ok()) return report_error("bench image", frames_flag.error());
   const int n = static_cast<int>(*frames_flag);
 
   for (const bool noisy : {false, true}) {
@@ -60,7 +60,7 @@ int bench_image(const Context& ctx) {
     double t0 = thread_cpu_seconds();
     for (const auto& f : frames) {
       auto b = viz::encode_png(f);
-      if (!b.ok()) return report_error("bench", b.error());
+      if (!b.ok()) return report_error("bench image", b.error());
       png_bytes += b->size();
     }
     const double png_s = thread_cpu_seconds() - t0;
@@ -68,7 +68,7 @@ int bench_image(const Context& ctx) {
     t0 = thread_cpu_seconds();
     auto gif = viz::encode_gif(frames);
     const double gif_s = thread_cpu_seconds() - t0;
-    if (!gif.ok()) return report_error("bench", gif.error());
+    if (!gif.ok()) return report_error("bench image", gif.error());
     std::printf(
         "  %-5s png %7.0f frames/cpu-s (%6.1f KiB/frame)   gif %7.0f frames/cpu-s "
         "(%6.1f KiB/frame)\n",

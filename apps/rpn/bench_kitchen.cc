@@ -155,17 +155,17 @@ int bench_kitchen(const Context& ctx) {
   auto flags = parse_or_exit(parser, ctx, exit_code);
   if (!flags) return exit_code;
   auto demos = flags->get_int("demos", 1, 1'000'000);
-  if (!demos.ok()) return report_error("bench", demos.error());
+  if (!demos.ok()) return report_error("bench kitchen", demos.error());
   auto planned = flags->get_int("planned-demos", 0, 1'000'000);
-  if (!planned.ok()) return report_error("bench", planned.error());
+  if (!planned.ok()) return report_error("bench kitchen", planned.error());
   auto frames = flags->get_int("frames", 1, 1'000'000);
-  if (!frames.ok()) return report_error("bench", frames.error());
+  if (!frames.ok()) return report_error("bench kitchen", frames.error());
   auto seed = flags->get_int("seed", 0, INT64_MAX);
-  if (!seed.ok()) return report_error("bench", seed.error());
+  if (!seed.ok()) return report_error("bench kitchen", seed.error());
   const std::string task = *flags->get("task");
   auto spec = envs::kitchen::parse_task_name(task);
   if (!spec.ok() || ctx.tasks.find(task) == nullptr) {
-    return report_error("bench", spec.ok() ? Error{"unknown task '" + task + "'"} : spec.error());
+    return report_error("bench kitchen", spec.ok() ? Error{"unknown task '" + task + "'"} : spec.error());
   }
 
   // The env of the render figures, created first: its first frame initialises the process-wide
@@ -175,7 +175,7 @@ int bench_kitchen(const Context& ctx) {
   o.task = *spec;
   o.teleport = true;
   auto made = envs::kitchen::KitchenEnv::create(o);
-  if (!made.ok()) return report_error("bench", made.error(), kExitFailure);
+  if (!made.ok()) return report_error("bench kitchen", made.error(), kExitFailure);
   auto& env = **made;
   env.reset(static_cast<uint64_t>(*seed));
   (void)env.frame();
@@ -191,7 +191,7 @@ int bench_kitchen(const Context& ctx) {
     if (n == 0) continue;
     auto r = generate_rate(ctx, task, n, static_cast<uint64_t>(*seed), teleport, dir);
     if (!r.ok()) {
-      rc = report_error("bench", r.error(), kExitFailure);
+      rc = report_error("bench kitchen", r.error(), kExitFailure);
       break;
     }
     std::printf("%-34s %12.2f %12.1f %9lld\n",
@@ -201,7 +201,7 @@ int bench_kitchen(const Context& ctx) {
   if (rc == kExitOk) {
     auto sp = split_costs(ctx, task, static_cast<int>(*demos), static_cast<uint64_t>(*seed), dir);
     if (!sp.ok()) {
-      rc = report_error("bench", sp.error(), kExitFailure);
+      rc = report_error("bench kitchen", sp.error(), kExitFailure);
     } else {
       const double total = sp->env + sp->labels + sp->append + sp->shard_write + sp->merge;
       std::printf(
