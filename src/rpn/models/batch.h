@@ -30,6 +30,12 @@ namespace rpn::models {
 // One batch as tensors. Float32 unless noted; B = number of samples in the batch.
 struct Batch {
   torch::Tensor states;            // (B x N x D) or (B x N x 3 x 24 x 24) in [0,1]
+  // Image batches may instead carry each distinct crop once (docs/decisions.md, crop dedup):
+  // then `states` is undefined and object n of sample b is crops[crop_index[b][n]]. Encoding
+  // the U distinct crops once and gathering their embeddings is exact (backward sums the
+  // gradients of every use).
+  torch::Tensor crops;             // (U x 3 x 24 x 24) in [0,1], U <= B*N distinct crops
+  torch::Tensor crop_index;        // (B x N) int64 in [0, U)
   torch::Tensor goal;              // (B x E x P x 3) one-hot of level l's goal
   torch::Tensor focus;             // (B x E x P x 3) one-hot of level l's goal outside focus Null
   torch::Tensor focus_classes;     // (B x E x P) int64 classes of `focus` (RP-only target)
@@ -45,7 +51,9 @@ struct Batch {
   torch::Tensor dep_symbols;       // (B x 4P)
   torch::Tensor dep_label;         // (B) int64
   torch::Tensor dep_mask;          // (B) 1 where the step has a dependency row
-  int64_t size() const { return states.defined() ? states.size(0) : 0; }
+  int64_t size() const {
+    return states.defined() ? states.size(0) : (crop_index.defined() ? crop_index.size(0) : 0);
+  }
 };
 
 // The trainable steps of a list of episodes, checked once against (E, P, observation shape).
