@@ -4,3 +4,9 @@ if(RPN_WITH_TORCH)
   rpn_add_test(planning_learned_tests SOURCES learned_test.cc
     DEPS rpn_planning_learned rpn_models rpn_envs_grid rpn_eval)
 endif()
+# The kitchen's oracle rules: symbolic episodes over the meals of all 18 tasks (fast) ...
+rpn_add_test(kitchen_oracle_tests SOURCES kitchen_oracle_test.cc
+  DEPS rpn_planning rpn_envs_kitchen)
+# ... and real episodes (motion planning) of every task through eval::evaluate.
+rpn_add_test(kitchen_oracle_eval_tests SOURCES kitchen_oracle_eval_test.cc
+  DEPS rpn_planning rpn_envs_kitchen rpn_eval LABELS slow)

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rpn/base/image.h"
+#include "rpn/envs/oracle_rules.h"
 #include "rpn/symbolic/domain.h"
 #include "rpn/symbolic/goal.h"
 
@@ -93,6 +94,11 @@ class Env {
   // Primitive action names (dataset `actions` are indices into this) and the end-of-sequence one.
   virtual std::span<const std::string> action_names() const = 0;
   virtual int done_action() const = 0;
+
+  // The domain's rules for the ground-truth oracle (oracle_rules.h), or null: the oracle then
+  // answers from the problem's regression traces (the grid, whose traces are exact). The object
+  // lives as long as the env.
+  virtual const OracleRules* oracle_rules() const { return nullptr; }
 
   // Viewable state: an ASCII picture and an RGB image.
   virtual std::string render_text() const = 0;

@@ -22,8 +22,10 @@ std::vector<symbolic::Atom> sorted_atoms(std::vector<symbolic::Atom> atoms) {
 }  // namespace
 
 void GroundTruthOracle::observe(const envs::Env& env) {
+  rules_ = env.oracle_rules();
   const envs::Problem& problem = env.problem();
-  if (problem.steps != steps_ || problem.dependencies != extra_deps_ || rules_.empty()) {
+  if (rules_ == nullptr &&
+      (problem.steps != steps_ || problem.dependencies != extra_deps_ || trace_rules_.empty())) {
     rebuild(problem);
   }
   state_ = env.symbolic_state();
@@ -31,8 +33,10 @@ void GroundTruthOracle::observe(const envs::Env& env) {
             "symbolic state has {} cells, the domain {}", state_.size(), domain_->num_cells());
 }
 
-void GroundTruthOracle::set(const envs::Problem& problem, symbolic::SymbolicState state) {
-  rebuild(problem);
+void GroundTruthOracle::set(const envs::Problem& problem, symbolic::SymbolicState state,
+                            const envs::OracleRules* rules) {
+  rules_ = rules;
+  if (rules_ == nullptr) rebuild(problem);
   state_ = std::move(state);
   RPN_CHECK(static_cast<int>(state_.size()) == domain_->num_cells(),
             "symbolic state has {} cells, the domain {}", state_.size(), domain_->num_cells());
@@ -41,7 +45,7 @@ void GroundTruthOracle::set(const envs::Problem& problem, symbolic::SymbolicStat
 void GroundTruthOracle::rebuild(const envs::Problem& problem) {
   steps_ = problem.steps;
   extra_deps_ = problem.dependencies;
-  rules_.clear();
+  trace_rules_.clear();
   same_group_.clear();
   auto traces = symbolic::parse_plan(problem.steps);
   RPN_CHECK(traces.ok(), "ground-truth oracle: the task's steps have no regression traces: {}",
@@ -68,10 +72,10 @@ void GroundTruthOracle::rebuild(const envs::Problem& problem) {
         rule.precondition = sorted_atoms(std::move(next));
         rule.leaf = false;
       }
-      auto it = std::find_if(rules_.begin(), rules_.end(),
+      auto it = std::find_if(trace_rules_.begin(), trace_rules_.end(),
                              [&](const Rule& r) { return r.group == rule.group; });
-      if (it == rules_.end()) {
-        rules_.push_back(std::move(rule));
+      if (it == trace_rules_.end()) {
+        trace_rules_.push_back(std::move(rule));
       } else if (it->leaf && !rule.leaf) {
         *it = std::move(rule);
       }
@@ -99,6 +103,10 @@ void GroundTruthOracle::dependency(std::span<const symbolic::Atom> atoms, std::s
   RPN_CHECK(p_out.size() == k * k, "dependency: {} outputs for {} atoms", p_out.size(), k);
   for (size_t r = 0; r < k; ++r) {
     for (size_t c = 0; c < k; ++c) {
+      if (rules_ != nullptr) {
+        p_out[r * k + c] = r != c && rules_->depends(atoms[r], atoms[c], state_) ? 1.0f : 0.0f;
+        continue;
+      }
       const bool dep = r != c && std::binary_search(same_group_.begin(), same_group_.end(),
                                                     std::make_pair(atoms[r], atoms[c]));
       p_out[r * k + c] = dep ? 1.0f : 0.0f;
@@ -108,16 +116,26 @@ void GroundTruthOracle::dependency(std::span<const symbolic::Atom> atoms, std::s
 
 Regression GroundTruthOracle::regress(const symbolic::Goal& focus) {
   const auto& f = focus.atoms();  // canonical order = sorted
+  if (rules_ != nullptr) {
+    envs::RuleRegression rr = rules_->regress(f, state_);
+    Regression out;
+    out.p_reachable = rr.reachable ? 1.0f : 0.0f;
+    auto pre = symbolic::Goal::make(*domain_, std::move(rr.precondition));
+    RPN_CHECK(pre.ok(), "the domain rules' precondition is not a valid goal: {}",
+              pre.ok() ? "" : pre.error().message);
+    out.precondition = std::move(*pre);
+    return out;
+  }
   // The rule of this block: exact group first, then a group whose extra atoms hold now.
   const Rule* match = nullptr;
-  for (const auto& r : rules_) {
+  for (const auto& r : trace_rules_) {
     if (r.group == f) {
       match = &r;
       break;
     }
   }
   if (match == nullptr) {
-    for (const auto& r : rules_) {
+    for (const auto& r : trace_rules_) {
       const bool superset = std::includes(r.group.begin(), r.group.end(), f.begin(), f.end());
       if (!superset) continue;
       const bool rest_holds = std::all_of(r.group.begin(), r.group.end(), [&](const auto& a) {

@@ -18,6 +18,9 @@
 //                   precondition outside F holds now ("the controller's macro accepts the block
 //                   and its preconditions hold now"). A block matching no rule is not reachable
 //                   and has an empty precondition, so the planner reports No Prec.
+// With domain rules (Env::oracle_rules(), envs/oracle_rules.h; the kitchen) dependency and regress
+// come from the rules on the current state instead of the traces, and satisfied stays the
+// symbolic state (docs/decisions.md E-13). The traces are then not built.
 
 #include <vector>
 
@@ -39,8 +42,10 @@ class GroundTruthOracle final : public SubgoalOracle {
   void dependency(std::span<const symbolic::Atom> atoms, std::span<float> p_out) override;
   Regression regress(const symbolic::Goal& focus) override;
 
-  // For tests: set the problem and the state directly.
-  void set(const envs::Problem& problem, symbolic::SymbolicState state);
+  // For tests: set the problem, the state and (optionally) the domain rules directly. `rules`
+  // must outlive the oracle's use of it.
+  void set(const envs::Problem& problem, symbolic::SymbolicState state,
+           const envs::OracleRules* rules = nullptr);
 
  private:
   struct Rule {
@@ -52,10 +57,11 @@ class GroundTruthOracle final : public SubgoalOracle {
   bool holds(const symbolic::Atom& a) const;
 
   symbolic::DomainPtr domain_;
+  const envs::OracleRules* rules_ = nullptr;        // the env's, or null: answer from traces
   symbolic::SymbolicState state_;                   // (E x P)
   std::vector<std::vector<symbolic::Atom>> steps_;  // the problem the rules were built from
   std::vector<std::pair<symbolic::Atom, symbolic::Atom>> extra_deps_;
-  std::vector<Rule> rules_;
+  std::vector<Rule> trace_rules_;
   std::vector<std::pair<symbolic::Atom, symbolic::Atom>> same_group_;  // ordered pairs, sorted
 };
 

@@ -34,6 +34,14 @@ double wrap(double a) {
 
 std::string oname(ObjectId o) { return std::string(object_info(o).name); }
 
+// on(a, b) by the support rule (kitchen.md 2.2): a's base (AABB bottom centre) within 1 cm of
+// b's AABB top, inside b's xy box.
+bool on_rule(const Aabb& a, const Aabb& b) {
+  const Vec3 c = a.center();
+  return std::abs(a.lo.z - b.hi.z) < kOnTolerance && c.x >= b.lo.x && c.x <= b.hi.x &&
+         c.y >= b.lo.y && c.y <= b.hi.y;
+}
+
 // The body pose that puts its (yawed) AABB centre at `center`.
 Pose pose_for_aabb_center(const CollisionWorld& w, ObjectId o, double yaw, const Vec3& center,
                           Aabb* local_out = nullptr) {
@@ -195,14 +203,9 @@ void KitchenEnv::update_predicates() {
   const CollisionWorld& w = *world_;
   std::array<Aabb, kNumObjects> box;
   for (int i = 0; i < kNumObjects; ++i) box[static_cast<size_t>(i)] = w.aabb(ObjectId{i});
-  // 1. on(a, b): a's base (AABB bottom centre) within 1 cm of b's AABB top, inside b's xy box.
+  // 1. on(a, b) by the support rule.
   for (size_t a = 0; a < kNumObjects; ++a) {
-    const Vec3 c = box[a].center();
-    const double base = box[a].lo.z;
-    for (size_t b = 0; b < kNumObjects; ++b) {
-      on_[a][b] = a != b && std::abs(base - box[b].hi.z) < kOnTolerance && c.x >= box[b].lo.x &&
-                  c.x <= box[b].hi.x && c.y >= box[b].lo.y && c.y <= box[b].hi.y;
-    }
+    for (size_t b = 0; b < kNumObjects; ++b) on_[a][b] = a != b && on_rule(box[a], box[b]);
   }
   // 2. Cooking: on an active stove, cleaned veggies in the pot and cleaned fruits in the pan.
   if (activated_[idx(kStove)]) {
@@ -231,6 +234,18 @@ void KitchenEnv::update_predicates() {
   }
   // 4. Activation colours come from activated_ at render time.
   touch();
+}
+
+bool KitchenEnv::keeps_supports(ObjectId target, ObjectId surface) const {
+  const CollisionWorld& w = *world_;
+  const Aabb t = w.aabb(target);
+  for (int i = 0; i < kNumObjects; ++i) {
+    const ObjectId o{i};
+    if (o == target) continue;
+    const Aabb b = w.aabb(o);
+    if ((o != surface && on_rule(t, b)) || on_rule(b, t)) return false;
+  }
+  return true;
 }
 
 std::string KitchenEnv::integrity_violation() const {
@@ -566,9 +581,11 @@ MacroOutcome KitchenEnv::do_place(ObjectId target, ObjectId surface, const Befor
         const Vec3 center{rng.uniform(sc.x - hx, sc.x + hx), rng.uniform(sc.y - hy, sc.y + hy),
                           surf.hi.z + local.extent().z / 2 + kPlaceClearance};
         const Pose pose = pose_for_aabb_center(w, target, yaw, center);
-        // The body must touch nothing (the surface included) ...
+        // The body must touch nothing (the surface included), rest on nothing but the surface
+        // and have nothing resting on it (a body slid under another's overhang would break the
+        // support relation, kitchen.md 2.3; docs/decisions.md K-14) ...
         w.set_pose(target, pose);
-        bool ok = !w.collides_with_any(target, {});
+        bool ok = !w.collides_with_any(target, {}) && keeps_supports(target, surface);
         // ... and the gripper holding it neither.
         const double ee_yaw = wrap(yaw - held_in_ee_.yaw);
         const double c = std::cos(ee_yaw), s = std::sin(ee_yaw);

@@ -17,6 +17,7 @@
 #include "rpn/base/rng.h"
 #include "rpn/envs/env.h"
 #include "rpn/envs/kitchen/crops.h"
+#include "rpn/envs/kitchen/kitchen_rules.h"
 #include "rpn/envs/kitchen/motion.h"
 #include "rpn/envs/kitchen/objects.h"
 #include "rpn/envs/kitchen/renderer.h"
@@ -31,7 +32,7 @@ struct KitchenEnvOptions {
   // (dataset generation, K3). Evaluation plans every motion.
   bool teleport = false;
   MotionPlannerOptions planner;
-  int placement_rounds = 10;   // rounds of 10 rings x 10 samples per place (kitchen.md 3.3)
+  int placement_rounds = 100;  // rounds of 10 rings x 10 samples per place (kitchen.md 3.3, K-14)
   int planned_placements = 5;  // placement candidates tried with motion planning per place
   int body_attempts = 10;      // initial-scene tries per body (kitchen.md 1.3)
   int max_scene_draws = 200;   // scenes drawn per reset before giving up (an internal error)
@@ -65,6 +66,10 @@ class KitchenEnv final : public Env {
   std::span<const std::string> action_names() const override;
   int done_action() const override { return 0; }
 
+  // The kitchen's own dependency / precondition / reachability rules for the ground-truth
+  // oracle (kitchen_rules.h).
+  const OracleRules* oracle_rules() const override { return &kitchen_oracle_rules(); }
+
   std::string render_text() const override;
   Image render_image() const override;
 
@@ -96,6 +101,8 @@ class KitchenEnv final : public Env {
   bool sample_scene(Rng& rng);
   bool place_randomly(ObjectId body, ObjectId surface, Rng& rng, bool region_on_table);
   void update_predicates();
+  // With `target` at its current pose: it rests on no body but `surface` and no body rests on it.
+  bool keeps_supports(ObjectId target, ObjectId surface) const;
   void touch() { ++version_; }
 
   MacroOutcome do_pick(ObjectId target, const BeforeActionHook& hook, MacroOutcome out);
