@@ -3,16 +3,47 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "commands.h"
 #include "flags.h"
 #include "planner_select.h"
+#include "rpn/base/timer.h"
 #include "rpn/eval/evaluate.h"
 
 namespace rpn::cli {
 
 namespace {
+
+// Records the CPU time of every planner call (the calling thread's, so other processes on a
+// shared machine do not inflate it), next to the wall-time latency the evaluation reports.
+class CpuTimedPlanner final : public planning::Planner {
+ public:
+  CpuTimedPlanner(std::unique_ptr<planning::Planner> inner, std::vector<double>* cpu_ms)
+      : inner_(std::move(inner)), cpu_ms_(cpu_ms) {}
+  std::string_view name() const override { return inner_->name(); }
+  planning::PlanResult plan(const envs::Env& env, const symbolic::Goal& goal) override {
+    const double t0 = thread_cpu_seconds();
+    auto r = inner_->plan(env, goal);
+    cpu_ms_->push_back(1e3 * (thread_cpu_seconds() - t0));
+    return r;
+  }
+
+ private:
+  std::unique_ptr<planning::Planner> inner_;
+  std::vector<double>* cpu_ms_;
+};
+
+// Nearest-rank percentile, q in [0, 1], of an unsorted copy.
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
+}
 
 int run_one(const Context& ctx, const std::string& task, int episodes,
             const PlannerSelection& sel) {
@@ -22,15 +53,28 @@ int run_one(const Context& ctx, const std::string& task, int episodes,
   o.first_seed = 12345;  // a bench seed, not a reported evaluation seed
   o.workers = 1;
   const auto& registry = ctx.tasks;
+  std::vector<double> cpu_ms;
+  const auto factory = sel.factory;
+  auto timed = [&cpu_ms, factory]() -> Result<std::unique_ptr<planning::Planner>> {
+    auto p = factory();
+    if (!p.ok()) return p.error();
+    return std::unique_ptr<planning::Planner>(
+        std::make_unique<CpuTimedPlanner>(std::move(*p), &cpu_ms));
+  };
   auto r = eval::evaluate(
-      o, [&registry, task]() { return registry.make(task); }, sel.factory);
+      o, [&registry, task]() { return registry.make(task); }, timed);
   if (!r.ok()) return report_error("bench eval", r.error(), kExitFailure);
+  double planning_cpu = 0;
+  for (double x : cpu_ms) planning_cpu += x / 1e3;
   std::printf(
       "%-8s %-12s %5d episodes  %8.1f episodes/cpu-s  success %5.1f %%  "
-      "plan p50 %.4f ms  p99 %.4f ms  (%lld decisions, %.1f calls/episode)\n",
+      "plan p50 %.4f ms  p99 %.4f ms  (%lld decisions, %.1f calls/episode)\n"
+      "%-8s %-12s plan cpu p50 %.4f ms  p99 %.4f ms  planning %.1f %% of %.2f cpu-s\n",
       sel.name.c_str(), task.c_str(), episodes, episodes / r->cpu_seconds,
       100 * r->success_rate.mean, r->latency_p50_ms, r->latency_p99_ms,
-      static_cast<long long>(r->decisions), r->planner_calls.mean);
+      static_cast<long long>(r->decisions), r->planner_calls.mean, "", "", percentile(cpu_ms, 0.5),
+      percentile(cpu_ms, 0.99), r->cpu_seconds > 0 ? 100 * planning_cpu / r->cpu_seconds : 0.0,
+      r->cpu_seconds);
   return kExitOk;
 }
 
@@ -40,9 +84,10 @@ int bench_eval(const Context& ctx) {
   FlagParser parser("bench eval", "[--task doorkey-d6] [--episodes N] [--model FILE]",
                     "Evaluation throughput on one core (episodes per CPU-second, expert check of\n"
                     "each instance included) and planning latency per decision, p50/p99. Runs the\n"
-                    "oracle planner, and the checkpoint's planner when --model is given.");
+                    "oracle planner, and the checkpoint's planner when --model is given. Grid and\n"
+                    "kitchen tasks (kitchen episodes plan every motion, as rpn eval does).");
   parser.value("task", "task name", "doorkey-d6")
-      .value("episodes", "episodes per planner", "500")
+      .value("episodes", "episodes per planner (default 500, kitchen tasks 20)")
       .value("model", "checkpoint file")
       .value("serialization", "paper or reference", "paper")
       .value("max-depth", "regression depth M", "10")
@@ -54,7 +99,10 @@ int bench_eval(const Context& ctx) {
   auto probe = ctx.tasks.make(task);
   if (!probe.ok()) return report_error("bench eval", probe.error());
   (*probe)->reset(0);
-  auto episodes = flags->get_int("episodes", 1, 10'000'000);
+  // Kitchen episodes run OMPL motion planning and take ~0.1 s each; grid ones ~1 ms.
+  const bool kitchen = (*probe)->task().domain == "kitchen";
+  auto episodes = flags->has("episodes") ? flags->get_int("episodes", 1, 10'000'000)
+                                         : Result<int64_t>(kitchen ? 20 : 500);
   if (!episodes.ok()) return report_error("bench eval", episodes.error());
 
   // The oracle planner (no model).

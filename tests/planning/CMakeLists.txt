@@ -4,3 +4,7 @@ if(RPN_WITH_TORCH)
   rpn_add_test(planning_learned_tests SOURCES learned_test.cc
     DEPS rpn_planning_learned rpn_models rpn_envs_grid rpn_eval)
 endif()
+if(RPN_WITH_TORCH AND RPN_WITH_BULLET)
+  rpn_add_test(planning_image_net_tests SOURCES image_net_test.cc
+    DEPS rpn_planning_learned rpn_models rpn_train rpn_envs_kitchen rpn_data rpn_eval)
+endif()

@@ -9,6 +9,7 @@
 
 #include <fstream>
 
+#include "planning/learned_fixtures.h"
 #include "rpn/base/rng.h"
 #include "rpn/envs/expert.h"
 #include "rpn/envs/grid/grid_tasks.h"
@@ -23,43 +24,6 @@ namespace rpn::planning::learned {
 namespace {
 
 using models::ModelKind;
-
-std::filesystem::path save_model(const rpn::testing::TempDir& dir, ModelKind kind,
-                                 const envs::Env& env, uint64_t seed) {
-  const auto obs = env.observe();
-  const auto& d = *env.domain();
-  auto config = models::default_model_config(kind, d.name(), env.task().name, d.num_objects(),
-                                             d.num_entities(), d.num_predicates(), obs.shape);
-  torch::manual_seed(seed);
-  models::PlannerNet net(config);
-  {
-    // Spread the weights a little so that ReLUs switch and logits differ clearly.
-    torch::NoGradGuard g;
-    for (auto& p : net->parameters()) p.mul_(2.0);
-  }
-  models::CheckpointMeta meta;
-  meta.model = config;
-  meta.data_sha256 = std::string(64, 'd');
-  meta.epoch = 1;
-  const auto path = dir / fmt::format("{}-{}.pt", models::model_kind_name(kind), seed);
-  EXPECT_TRUE(models::save_checkpoint(path, meta, net).ok());
-  return path;
-}
-
-std::vector<uint8_t> random_classes(Rng& rng, int cells, double atom_rate) {
-  std::vector<uint8_t> c(static_cast<size_t>(cells), symbolic::kNull);
-  for (auto& x : c) {
-    if (rng.bernoulli(atom_rate)) x = static_cast<uint8_t>(rng.below(2));
-  }
-  return c;
-}
-
-void expect_close(const std::vector<float>& a, std::span<const float> b, const char* what) {
-  ASSERT_EQ(a.size(), b.size()) << what;
-  for (size_t i = 0; i < a.size(); ++i) {
-    ASSERT_NEAR(a[i], b[i], 1e-5) << what << " [" << i << "]";
-  }
-}
 
 class LearnedTest : public ::testing::TestWithParam<const char*> {};
 

@@ -3,15 +3,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <map>
 
 #include "rpn/base/check.h"
 
 namespace rpn::planning::learned {
 
 namespace {
-
-using WeightMap = std::map<std::string, const models::NamedWeights*>;
 
 // y += x * row for a row of `out` floats.
 inline void axpy(float x, const float* row, float* y, int out) {
@@ -21,8 +18,15 @@ inline void add_row(const float* row, float* y, int out) {
   for (int o = 0; o < out; ++o) y[o] += row[o];
 }
 
-// "prefix.<i>.weight" / ".bias" for i = 0.. until absent.
-Result<DenseMlp> read_mlp(const WeightMap& w, const std::string& prefix, bool output_relu) {
+}  // namespace
+
+WeightMap weight_map(const std::vector<models::NamedWeights>& state_dict) {
+  WeightMap w;
+  for (const auto& p : state_dict) w[p.name] = &p;
+  return w;
+}
+
+Result<DenseMlp> read_dense_mlp(const WeightMap& w, const std::string& prefix, bool output_relu) {
   DenseMlp mlp;
   mlp.output_relu = output_relu;
   for (int i = 0;; ++i) {
@@ -57,8 +61,6 @@ Result<DenseMlp> read_mlp(const WeightMap& w, const std::string& prefix, bool ou
   return mlp;
 }
 
-}  // namespace
-
 bool fast_net_supports(const models::ModelConfig& c) {
   return c.observation_kind() == models::ObservationKind::kRawRows && c.symbol_encoder == 0 &&
          c.num_entities == c.num_objects;
@@ -69,15 +71,14 @@ Result<std::shared_ptr<const FastWeights>> make_fast_weights(
   if (!fast_net_supports(config)) {
     return Error{"the plain-C++ evaluator supports raw-row models without symbol encoders only"};
   }
-  WeightMap w;
-  for (const auto& p : state_dict) w[p.name] = &p;
+  const WeightMap w = weight_map(state_dict);
   auto fw = std::make_shared<FastWeights>();
   fw->config = config;
   const int n = config.num_objects, d = config.object_features(), p = config.num_predicates;
   const int cells = config.cells();
   const int goal_in = n * d + 3 * cells;
   auto head = [&](DenseMlp& dst, const char* name, int in, int out) -> Status {
-    auto m = read_mlp(w, name, false);
+    auto m = read_dense_mlp(w, name, false);
     if (!m.ok()) return m.error();
     if (m->in() != in || m->out() != out) {
       return Error{fmt::format("checkpoint: head '{}' is {} -> {}, expected {} -> {}", name,
@@ -91,9 +92,9 @@ Result<std::shared_ptr<const FastWeights>> make_fast_weights(
   if (kind == K::kRpn || kind == K::kRpOnly) {
     RPN_RETURN_IF_ERROR(head(fw->preimage, "preimage.mlp", goal_in, 3 * cells));
     if (config.pooled_reachable) {
-      auto enc = read_mlp(w, "reachable.encoder", true);
+      auto enc = read_dense_mlp(w, "reachable.encoder", true);
       if (!enc.ok()) return enc.error();
-      auto out = read_mlp(w, "reachable.output", false);
+      auto out = read_dense_mlp(w, "reachable.output", false);
       if (!out.ok()) return out.error();
       if (enc->in() != d + 3 * p || out->in() != enc->out() || out->out() != 2) {
         return Error{"checkpoint: pooled reachable head has unexpected sizes"};

@@ -15,6 +15,7 @@
 // rounding (tests/planning/learned_test.cc checks 1e-5).
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -44,6 +45,14 @@ struct DenseMlp {
   int in() const { return layers.front().in; }
   int out() const { return layers.back().out; }
 };
+
+// A checkpoint's parameters by name.
+using WeightMap = std::map<std::string, const models::NamedWeights*>;
+WeightMap weight_map(const std::vector<models::NamedWeights>& state_dict);
+
+// The Linear layers "prefix.<i>.weight" / ".bias", i = 0.. until absent, transposed. Error (one
+// line) when none exists, a bias is missing or the shapes do not chain.
+Result<DenseMlp> read_dense_mlp(const WeightMap& w, const std::string& prefix, bool output_relu);
 
 // The weights of one checkpoint, immutable and shared by every worker's FastNet.
 struct FastWeights {

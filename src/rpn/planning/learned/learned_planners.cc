@@ -8,6 +8,7 @@
 #include "rpn/models/checkpoint.h"
 #include "rpn/models/predictor.h"
 #include "rpn/planning/learned/fast_net.h"
+#include "rpn/planning/learned/image_net.h"
 
 namespace rpn::planning::learned {
 
@@ -26,9 +27,12 @@ class Net {
   virtual void focus(std::span<const uint8_t> classes, std::vector<float>& logits) = 0;
 };
 
+// FastNet (raw rows) or ImageFastNet (crops).
+template <typename FastNetT>
 class FastBackend final : public Net {
  public:
-  explicit FastBackend(std::shared_ptr<const FastWeights> w) : net_(std::move(w)) {}
+  template <typename Weights>
+  explicit FastBackend(std::shared_ptr<const Weights> w) : net_(std::move(w)) {}
   Status set_state(const envs::Observation& obs) override { return net_.set_state(obs); }
   void satisfied(std::span<const symbolic::Atom> atoms, std::vector<float>& l) override {
     l.resize(2 * atoms.size());
@@ -53,7 +57,7 @@ class FastBackend final : public Net {
   }
 
  private:
-  FastNet net_;
+  FastNetT net_;
 };
 
 class TorchBackend final : public Net {
@@ -84,7 +88,12 @@ class TorchBackend final : public Net {
 };
 
 Result<std::unique_ptr<Net>> make_net(const PlannerModel& m) {
-  if (m.fast != nullptr) return std::unique_ptr<Net>(std::make_unique<FastBackend>(m.fast));
+  if (m.fast != nullptr) {
+    return std::unique_ptr<Net>(std::make_unique<FastBackend<FastNet>>(m.fast));
+  }
+  if (m.fast_image != nullptr) {
+    return std::unique_ptr<Net>(std::make_unique<FastBackend<ImageFastNet>>(m.fast_image));
+  }
   auto p = models::Predictor::load(m.path, m.config.kind);
   if (!p.ok()) return p.error();
   return std::unique_ptr<Net>(std::make_unique<TorchBackend>(std::move(*p)));
@@ -226,20 +235,25 @@ Result<LoadedPlannerModel> load_planner_model(const std::filesystem::path& path,
     auto fw = make_fast_weights(m->config, p->state_dict());
     if (!fw.ok()) return fw.error();
     m->fast = std::move(*fw);
+  } else if (!plain_torch && image_net_supports(m->config)) {
+    auto fw = make_image_fast_weights(m->config, p->state_dict());
+    if (!fw.ok()) return fw.error();
+    m->fast_image = std::move(*fw);
   }
   // The checkpoint's metadata, for the results' provenance (training data hashes, revision).
   auto meta = models::load_checkpoint(path);
   if (!meta.ok()) return meta.error();
   LoadedPlannerModel out;
   out.planner_name = std::string(models::model_kind_name(m->config.kind));
-  out.provenance = {{"kind", out.planner_name},
-                    {"epoch", m->epoch},
-                    {"data_sha256", meta->meta.data_sha256},
-                    {"val_sha256", meta->meta.val_sha256},
-                    {"train_git_revision", meta->meta.git_revision},
-                    {"train", meta->meta.train},
-                    {"config", m->config.to_json()},
-                    {"evaluator", m->fast != nullptr ? "plain-c++" : "libtorch"}};
+  out.provenance = {
+      {"kind", out.planner_name},
+      {"epoch", m->epoch},
+      {"data_sha256", meta->meta.data_sha256},
+      {"val_sha256", meta->meta.val_sha256},
+      {"train_git_revision", meta->meta.git_revision},
+      {"train", meta->meta.train},
+      {"config", m->config.to_json()},
+      {"evaluator", m->fast != nullptr || m->fast_image != nullptr ? "plain-c++" : "libtorch"}};
   out.model = std::move(m);
   return out;
 }

@@ -2,9 +2,9 @@
 // Planners backed by a trained checkpoint (learning.md 5.2-5.4): RPN (regression planning with
 // the learned SubgoalOracle), SS-only (serialize once, then the subgoal head on the focus block),
 // RP-only (regression planning with the focus head instead of serialization) and E2E (the
-// subgoal head on the whole goal, one step). The networks run through the plain-C++ evaluator
-// (fast_net.h) when the model allows it, else through libtorch (models::Predictor); the
-// `plain_torch` switch forces libtorch.
+// subgoal head on the whole goal, one step). The networks run through a plain-C++ evaluator
+// (fast_net.h for raw rows, image_net.h for crops) when the model allows it, else through libtorch
+// (models::Predictor); the `plain_torch` switch forces libtorch.
 //
 // Decisions are argmax with ties to class 0 (learning.md 7.8): satisfied / dependency /
 // reachable iff logit[1] > logit[0] (p > 0.5), each predicted goal cell takes its largest logit
@@ -24,13 +24,16 @@
 namespace rpn::planning::learned {
 
 struct FastWeights;
+struct ImageFastWeights;
 
 // A checkpoint loaded once, shared by the workers' planners.
 struct PlannerModel {
   std::filesystem::path path;
   symbolic::DomainPtr domain;
   models::ModelConfig config;
-  std::shared_ptr<const FastWeights> fast;  // null: every planner loads its own Predictor
+  // At most one is set; both null: every planner loads its own Predictor (libtorch).
+  std::shared_ptr<const FastWeights> fast;             // raw-row models (fast_net.h)
+  std::shared_ptr<const ImageFastWeights> fast_image;  // image models (image_net.h)
   int epoch = 0;
 };
 
