@@ -11,7 +11,9 @@
 #include "commands.h"
 #include "flags.h"
 #include "planner_select.h"
+#include "rpn/base/rng.h"
 #include "rpn/base/timer.h"
+#include "rpn/envs/expert.h"
 #include "rpn/eval/evaluate.h"
 
 namespace rpn::cli {
@@ -78,6 +80,47 @@ int run_one(const Context& ctx, const std::string& task, int episodes,
   return kExitOk;
 }
 
+// The planner called before every macro of expert episodes (the states a successful planner
+// passes through, whatever the checkpoint's quality): per-decision CPU and wall latency. An
+// untrained or weak checkpoint ends its own episodes after one or two calls, each on a fresh
+// scene; this measures the steady state, where few crops change between decisions.
+int run_along_expert(const Context& ctx, const std::string& task, int episodes,
+                     const PlannerSelection& sel) {
+  auto env_r = ctx.tasks.make(task);
+  if (!env_r.ok()) return report_error("bench eval", env_r.error());
+  envs::Env& env = **env_r;
+  auto planner_r = sel.factory();
+  if (!planner_r.ok()) return report_error("bench eval", planner_r.error());
+  planning::Planner& planner = **planner_r;
+  std::vector<double> cpu_ms, wall_ms;
+  for (int e = 0; e < episodes; ++e) {
+    auto inst = envs::draw_solvable(env, derive_seed(12345, "bench-expert", e), 100);
+    if (!inst.ok()) return report_error("bench eval", inst.error(), kExitFailure);
+    auto goal = symbolic::Goal::make(*env.domain(), env.problem().goal);
+    if (!goal.ok()) return report_error("bench eval", goal.error(), kExitFailure);
+    int last_trace = -1;
+    auto hook = [&](int trace, int /*action*/) {
+      if (trace == last_trace) return;
+      last_trace = trace;
+      const Stopwatch wall;
+      const double t0 = thread_cpu_seconds();
+      (void)planner.plan(env, *goal);
+      cpu_ms.push_back(1e3 * (thread_cpu_seconds() - t0));
+      wall_ms.push_back(1e3 * wall.seconds());
+    };
+    auto r = envs::run_expert(env, hook);
+    if (!r.ok()) {
+      return report_error("bench eval", Error{fmt::format("expert: {}", r.reason)}, kExitFailure);
+    }
+  }
+  std::printf(
+      "%-8s %-12s along %d expert episodes: %zu decisions  plan cpu p50 %.4f ms  p99 %.4f ms  "
+      "wall p50 %.4f ms  p99 %.4f ms\n",
+      sel.name.c_str(), task.c_str(), episodes, cpu_ms.size(), percentile(cpu_ms, 0.5),
+      percentile(cpu_ms, 0.99), percentile(wall_ms, 0.5), percentile(wall_ms, 0.99));
+  return kExitOk;
+}
+
 }  // namespace
 
 int bench_eval(const Context& ctx) {
@@ -126,6 +169,9 @@ int bench_eval(const Context& ctx) {
     auto model = select_planner(*model_flags, **probe);
     if (!model.ok()) return report_error("bench eval", model.error());
     if (int rc = run_one(ctx, task, static_cast<int>(*episodes), *model); rc != kExitOk) return rc;
+    if (int rc = run_along_expert(ctx, task, static_cast<int>(*episodes), *model); rc != kExitOk) {
+      return rc;
+    }
   }
   return kExitOk;
 }
