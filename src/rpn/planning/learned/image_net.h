@@ -1,6 +1,6 @@
 #pragma once
 // A plain-C++ float evaluator of the image (kitchen) planner networks at batch size 1
-// (docs/decisions.md E-13). A kitchen observation is N crops (N x 24 x 24 x 3 uint8) through the
+// (docs/decisions.md E-14). A kitchen observation is N crops (N x 24 x 24 x 3 uint8) through the
 // shared ImageEncoder, N x D object features, E = N + N^2 entities ([f_i, 0] unary, [f_i, f_j]
 // pairs), 32-d symbol encoders and the pooled reachable head (models/modules.h). What it saves
 // over libtorch, all exact up to float rounding (tests/planning/image_net_test.cc checks 1e-5):
