@@ -8,30 +8,12 @@
 
 #include "commands.h"
 #include "flags.h"
-#include "rpn/base/hash.h"
-#include "rpn/data/dataset.h"
+#include "rpn/train/train_data.h"
 #include "rpn/train/trainer.h"
 
 namespace rpn::cli {
 
 namespace {
-
-struct LoadedData {
-  data::DatasetInfo info;
-  std::shared_ptr<const std::vector<data::Episode>> episodes;
-  std::string sha256;
-};
-
-Result<LoadedData> load_data(const std::string& flag, const std::string& path) {
-  auto ds = data::read_dataset(path);
-  if (!ds.ok()) return Error{fmt::format("--{}: {}", flag, ds.error().message)};
-  auto sha = sha256_file(path);
-  if (!sha.ok()) return Error{fmt::format("--{}: {}", flag, sha.error().message)};
-  auto episodes = std::make_shared<std::vector<data::Episode>>();
-  episodes->reserve(static_cast<size_t>(ds->num_episodes()));
-  for (int64_t e = 0; e < ds->num_episodes(); ++e) episodes->push_back(ds->episode(e));
-  return LoadedData{ds->info, std::move(episodes), *sha};
-}
 
 Result<std::vector<int>> parse_widths(const std::string& text) {
   std::vector<int> out;
@@ -72,6 +54,12 @@ int cmd_train(const Context& ctx) {
       .value("workers", "batch-building threads (0 = on the training thread)", "1")
       .value("threads", "torch intra-op threads", "1")
       .value("hidden", "hidden widths, e.g. 64,64,64 (default: per kind and domain)")
+      .value("sampler", "training order: auto (runs for image data, else iid), iid or runs",
+             "auto")
+      .value("cache-dir", "where large datasets are cached uncompressed (default "
+                          "$RPN_CACHE_DIR or ~/.cache/rpn)")
+      .value("data-memory-mib", "datasets whose bulk exceeds this many MiB are read through "
+                                "the on-disk cache", "256")
       .value("stop-after", "stop after this many epochs in this call (then --resume)", "0")
       .toggle("resume", "continue the run in --out from its last checkpoint")
       .toggle("force", "replace an existing run directory")
@@ -99,7 +87,8 @@ int cmd_train(const Context& ctx) {
   auto workers = flags->get_int("workers", 0, 64);
   auto threads = flags->get_int("threads", 1, 64);
   auto stop = flags->get_int("stop-after", 0, 100000);
-  for (const auto* r : {&epochs, &seed, &batch, &workers, &threads, &stop}) {
+  auto data_mib = flags->get_int("data-memory-mib", 0, 1 << 20);
+  for (const auto* r : {&epochs, &seed, &batch, &workers, &threads, &stop, &data_mib}) {
     if (!r->ok()) return report_error("train", r->error());
   }
   if (!lr.ok()) return report_error("train", lr.error());
@@ -118,41 +107,25 @@ int cmd_train(const Context& ctx) {
     if (!w.ok()) return report_error("train", w.error());
     opts.hidden = *w;
   }
+  auto sampler = train::parse_sampler(*flags->get("sampler"));
+  if (!sampler.ok()) return report_error("train", sampler.error());
+  opts.sampler = *sampler;
   if (auto st = opts.validate(); !st.ok()) return report_error("train", st.error());
+  train::TrainDataOptions data_opts;
+  if (flags->has("cache-dir")) data_opts.store.cache_dir = *flags->get("cache-dir");
+  data_opts.store.quiet = opts.quiet;
+  data_opts.store.memory_limit_bytes = *data_mib << 20;
 
-  // Datasets: same domain and sizes.
-  auto tr = load_data("data", *data_path);
-  if (!tr.ok()) return report_error("train", tr.error());
-  auto va = load_data("val", *val_path);
-  if (!va.ok()) return report_error("train", va.error());
-  const auto& ti = tr->info;
-  const auto& vi = va->info;
-  if (ti.domain != vi.domain || ti.num_entities != vi.num_entities ||
-      ti.num_predicates != vi.num_predicates || ti.observation_shape != vi.observation_shape) {
-    return report_error("train", Error{fmt::format("--val: domain '{}' / sizes differ from the "
-                                                   "training data's (domain '{}')",
-                                                   vi.domain, ti.domain)});
-  }
-  if (tr->sha256 == va->sha256) {
-    return report_error("train", Error{"--val: the validation file is the training file"});
-  }
-  train::TrainInputs in;
-  in.train = tr->episodes;
-  in.val = va->episodes;
-  in.domain = ti.domain;
-  in.task = ti.task;
-  in.num_objects = ti.num_objects;
-  in.num_entities = ti.num_entities;
-  in.num_predicates = ti.num_predicates;
-  in.train_sha256 = tr->sha256;
-  in.val_sha256 = va->sha256;
+  // Datasets, streamed: same domain and sizes.
+  auto in = train::open_train_inputs(*data_path, *val_path, data_opts);
+  if (!in.ok()) return report_error("train", in.error());
 
-  auto report = train::train_model(opts, in);
+  auto report = train::train_model(opts, *in);
   if (!report.ok()) return report_error("train", report.error());
   std::printf(
       "trained %s on %s: %d epochs, best epoch %d (val loss %.4f), %lld steps in this "
       "call, %.1f steps/CPU-s\nrun: %s\n",
-      std::string(models::model_kind_name(opts.kind)).c_str(), ti.task.c_str(), report->epochs_done,
+      std::string(models::model_kind_name(opts.kind)).c_str(), in->task.c_str(), report->epochs_done,
       report->best_epoch, report->best_val_loss, static_cast<long long>(report->steps),
       report->train_cpu_seconds > 0 ? report->steps / report->train_cpu_seconds : 0.0,
       opts.out.string().c_str());

@@ -2,7 +2,7 @@
 rpn_add_test(regression_tests SOURCES regression_test.cc DEPS rpn_symbolic)
 rpn_add_test(expert_tests SOURCES expert_test.cc DEPS rpn_envs)
 rpn_add_test(labels_tests SOURCES labels_test.cc DEPS rpn_data)
-rpn_add_test(dataset_tests SOURCES dataset_test.cc DEPS rpn_data)
+rpn_add_test(dataset_tests SOURCES dataset_test.cc step_store_test.cc DEPS rpn_data)
 rpn_add_test(generate_tests SOURCES generate_test.cc DEPS rpn_data)
 rpn_add_test(grid_labels_tests SOURCES grid_labels_test.cc DEPS rpn_data rpn_envs_grid)
 rpn_add_test(cli_generate_tests SOURCES cli_generate_test.cc DEPS rpn_data)

@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "data/image_dataset.h"
 #include "models/synthetic.h"
+#include "rpn/base/rng.h"
+#include "test_util.h"
 
 namespace rpn::models {
 namespace {
@@ -174,7 +177,7 @@ TEST(SampleSet, NoAtomPairsMeansNoDependencyLoss) {
   for (int64_t i = 0; i < set->size(); ++i) all.push_back(i);
   Batch b = set->make_batch(all, 3);
   for (int64_t i = 0; i < set->size(); ++i) {
-    const bool has_pairs = !set->step(i).labels.dependency.empty();
+    const bool has_pairs = set->store().num_dependency_rows(set->step_of(i)) > 0;
     EXPECT_EQ(b.dep_mask[i].item<float>(), has_pairs ? 1.0f : 0.0f);
   }
 }
@@ -185,17 +188,32 @@ TEST(SampleSet, ImagesBecomeChannelsFirstInUnitRange) {
   spec.pairs = true;
   spec.num_objects = 2;
   spec.episodes = 1;
-  auto set = SampleSet::create(testing::shared_episodes(spec), testing::synthetic_entities(spec),
-                               spec.predicates);
+  auto episodes = testing::shared_episodes(spec);
+  auto set = SampleSet::create(episodes, testing::synthetic_entities(spec), spec.predicates,
+                               SampleOptions{.image_states = true});
   ASSERT_TRUE(set.ok()) << set.error().message;
   std::vector<int64_t> idx = {0};
   Batch b = set->make_batch(idx, 1);
   ASSERT_EQ(b.states.sizes(), (std::vector<int64_t>{1, 2, 3, 24, 24}));
-  const auto& obs = set->step(0).observation;  // (N x 24 x 24 x 3)
+  const auto& obs = (*episodes)[0].steps[0].observation;  // (N x 24 x 24 x 3)
   // object 1, pixel (y=3, x=5), channel 2
   const size_t at = ((1 * 24 + 3) * 24 + 5) * 3 + 2;
   EXPECT_FLOAT_EQ(b.states[0][1][2][3][5].item<float>(), obs[at] / 255.0f);
   EXPECT_EQ(b.goal.sizes(), (std::vector<int64_t>{1, 6, 5, 3}));
+  // The crop table holds the same values: object n of sample 0 = crops[crop_index[0][n]].
+  ASSERT_EQ(b.crop_index.sizes(), (std::vector<int64_t>{1, 2}));
+  for (int64_t n = 0; n < 2; ++n) {
+    EXPECT_TRUE(torch::equal(b.crops[b.crop_index[0][n].item<int64_t>()], b.states[0][n]));
+  }
+  // By default image batches carry only the crop table.
+  auto lean = SampleSet::create(episodes, testing::synthetic_entities(spec), spec.predicates);
+  ASSERT_TRUE(lean.ok());
+  Batch c = lean->make_batch(idx, 1);
+  EXPECT_FALSE(c.states.defined());
+  EXPECT_EQ(c.size(), 1);
+  EXPECT_TRUE(torch::equal(c.crops, b.crops));
+  EXPECT_TRUE(torch::equal(c.crop_index, b.crop_index));
+  EXPECT_TRUE(torch::equal(c.goal, b.goal));
 }
 
 TEST(SampleSet, RejectsInconsistentRecords) {
@@ -242,6 +260,115 @@ TEST(BatchLoader, SameBatchesForAnyWorkerCount) {
   BatchLoader other(*set, order, 16, 100, 0);
   auto first = other.next();
   EXPECT_FALSE(first->focus.equal(ref[0].focus) && first->sat_entity.equal(ref[0].sat_entity));
+}
+
+// Every tensor of two batches is equal (undefined in both or equal values).
+void expect_same_batch(const Batch& a, const Batch& b, const std::string& what) {
+  const std::pair<const char*, const torch::Tensor Batch::*> fields[] = {
+      {"states", &Batch::states},
+      {"crops", &Batch::crops},
+      {"crop_index", &Batch::crop_index},
+      {"goal", &Batch::goal},
+      {"focus", &Batch::focus},
+      {"focus_classes", &Batch::focus_classes},
+      {"preimage_classes", &Batch::preimage_classes},
+      {"preimage_mask", &Batch::preimage_mask},
+      {"reachable", &Batch::reachable},
+      {"subgoal_classes", &Batch::subgoal_classes},
+      {"sat_entity", &Batch::sat_entity},
+      {"sat_symbols", &Batch::sat_symbols},
+      {"sat_label", &Batch::sat_label},
+      {"dep_src", &Batch::dep_src},
+      {"dep_tgt", &Batch::dep_tgt},
+      {"dep_symbols", &Batch::dep_symbols},
+      {"dep_label", &Batch::dep_label},
+      {"dep_mask", &Batch::dep_mask}};
+  for (const auto& [name, f] : fields) {
+    const torch::Tensor& x = a.*f;
+    const torch::Tensor& y = b.*f;
+    ASSERT_EQ(x.defined(), y.defined()) << what << " " << name;
+    if (x.defined()) EXPECT_TRUE(x.equal(y)) << what << " " << name;
+  }
+}
+
+// The streamed reader (a file-backed store: cache file + pread) yields exactly the batches of the
+// whole-file reader (read_dataset -> records), in the same order for the same seed, for image
+// and row observations, any worker count.
+TEST(SampleSet, StreamedFileGivesTheWholeFileBatches) {
+  rpn::testing::TempDir tmp;
+  for (bool images : {true, false}) {
+    data::Dataset d = data::testing::toy_image_dataset(12);
+    if (!images) {
+      d.info.observation_shape = {d.info.num_objects, 4};
+      d.observation.resize(static_cast<size_t>(d.num_steps() * d.info.num_objects * 4));
+    }
+    const auto path = tmp / (images ? "img.h5" : "rows.h5");
+    ASSERT_TRUE(data::write_dataset(path, d).ok());
+    auto whole = data::read_dataset(path);
+    ASSERT_TRUE(whole.ok()) << whole.error().message;
+    auto eps = std::make_shared<std::vector<data::Episode>>();
+    for (int64_t e = 0; e < whole->num_episodes(); ++e) eps->push_back(whole->episode(e));
+    auto a = SampleSet::create(eps, d.info.num_entities, d.info.num_predicates);
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    data::StoreOptions o;
+    o.cache_dir = tmp / "cache";
+    o.memory_limit_bytes = 0;
+    auto store = data::StepStore::open(path, o);
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    ASSERT_TRUE((*store)->file_backed());
+    auto b = SampleSet::create(*store);
+    ASSERT_TRUE(b.ok()) << b.error().message;
+    ASSERT_EQ(a->size(), b->size());
+    std::vector<int64_t> order;
+    Rng rng(5);
+    for (int v : rng.permutation(static_cast<int>(a->size()))) order.push_back(v);
+    BatchLoader la(*a, order, 16, 77, 0);
+    BatchLoader lb(*b, order, 16, 77, 2);
+    int64_t n = 0;
+    while (auto x = la.next()) {
+      auto y = lb.next();
+      ASSERT_TRUE(y.has_value());
+      expect_same_batch(*x, *y, fmt::format("images {} batch {}", images, n++));
+    }
+    EXPECT_FALSE(lb.next().has_value());
+    EXPECT_TRUE(lb.status().ok());
+  }
+}
+
+// Image batches hand each distinct crop once: rows equal in bytes share one crop, also across
+// episodes (object 0's crop is the same in every episode of the toy image data).
+TEST(SampleSet, ImageBatchesCarryEachDistinctCropOnce) {
+  const data::Dataset d = data::testing::toy_image_dataset(4);
+  auto set = SampleSet::create(data::StepStore::from_dataset(d));
+  ASSERT_TRUE(set.ok()) << set.error().message;
+  std::vector<int64_t> all;
+  for (int64_t i = 0; i < set->size(); ++i) all.push_back(i);
+  Batch b = set->make_batch(all, 3);
+  const int64_t n = d.info.num_objects, u = b.crops.size(0);
+  ASSERT_EQ(b.crop_index.sizes(), (std::vector<int64_t>{set->size(), n}));
+  EXPECT_LT(u, set->size() * n / 2);
+  // Distinct rows, each used, in order of first appearance; object 0 -> row 0 everywhere.
+  auto flat = b.crops.reshape({u, -1});
+  for (int64_t x = 0; x < u; ++x) {
+    for (int64_t y = x + 1; y < u; ++y) EXPECT_FALSE(flat[x].equal(flat[y])) << x << " " << y;
+  }
+  auto idx = b.crop_index.flatten();
+  int64_t next_new = 0;
+  for (int64_t k = 0; k < idx.size(0); ++k) {
+    const int64_t c = idx[k].item<int64_t>();
+    ASSERT_LE(c, next_new);
+    if (c == next_new) ++next_new;
+  }
+  EXPECT_EQ(next_new, u);
+  EXPECT_TRUE(b.crop_index.select(1, 0).eq(0).all().item<bool>());
+  // Each sample's objects are its observation's crops.
+  for (int64_t i = 0; i < set->size(); i += 7) {
+    const auto obs = d.observation_of(set->step_of(i));
+    for (int64_t o = 0; o < n; ++o) {
+      const auto crop = b.crops[b.crop_index[i][o].item<int64_t>()];  // (3 x 4 x 4)
+      EXPECT_FLOAT_EQ(crop[1][2][3].item<float>(), obs[static_cast<size_t>(((o * 4 + 2) * 4 + 3) * 3 + 1)] / 255.0f);
+    }
+  }
 }
 
 }  // namespace

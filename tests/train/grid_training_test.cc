@@ -36,8 +36,10 @@ TEST(GridTraining, RpnBeatsMajorityBaselinesOnHeldOutDemos) {
   ASSERT_TRUE(env.ok());
   const auto& dom = *(*env)->domain();
   TrainInputs in;
-  in.train = demos(0, 300);
-  in.val = demos(1000000, 60);
+  in.train = *data::StepStore::from_episodes(*demos(0, 300), dom.num_entities(),
+                                             dom.num_predicates());
+  in.val = *data::StepStore::from_episodes(*demos(1000000, 60), dom.num_entities(),
+                                           dom.num_predicates());
   in.domain = dom.name();
   in.task = "doorkey-d2";
   in.num_objects = dom.num_objects();

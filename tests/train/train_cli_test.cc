@@ -7,7 +7,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include <torch/torch.h>
@@ -90,6 +92,50 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
   EXPECT_TRUE(is_one_line(r.err)) << r.err;
 }
 
+// The parameters of two checkpoints are equal.
+void expect_same_weights(const std::filesystem::path& x, const std::filesystem::path& y) {
+  auto a = models::load_checkpoint(x);
+  auto b = models::load_checkpoint(y);
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  const auto pa = a->net->named_parameters();
+  const auto pb = b->net->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& item : pa) {
+    EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
+  }
+}
+
+// Runs `train_args(run)` in the background, kills it with SIGKILL as soon as its first epoch
+// checkpoint exists, resumes it and expects the weights of the uninterrupted run in `ref`.
+void expect_killed_run_resumes(const TempDir& dir,
+                               const std::function<std::vector<std::string>(std::string)>& args,
+                               const std::filesystem::path& ref, const std::string& epochs) {
+  const auto run = dir / "run";
+  std::string cmd = shell_quote((binary_dir() / "rpn").string());
+  for (const auto& a : args(run.string())) cmd.append(" ").append(shell_quote(a));
+  cmd.append(" </dev/null >/dev/null 2>&1 & echo $!");
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  long pid = 0;
+  ASSERT_EQ(std::fscanf(p, "%ld", &pid), 1);
+  pclose(p);
+  for (int i = 0; i < 600000 && !std::filesystem::exists(run / "epoch_1.pt"); ++i) {
+    usleep(1000);
+  }
+  ASSERT_TRUE(std::filesystem::exists(run / "epoch_1.pt"));
+  ASSERT_EQ(kill(static_cast<pid_t>(pid), SIGKILL), 0);
+  while (kill(static_cast<pid_t>(pid), 0) == 0) usleep(1000);  // gone (reaped by init)
+  ASSERT_FALSE(std::filesystem::exists(run / ("epoch_" + epochs + ".pt")))
+      << "the run finished before it was killed";
+
+  auto resumed = args(run.string());
+  resumed.push_back("--resume");
+  auto r = run_rpn(resumed, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_same_weights(ref / ("epoch_" + epochs + ".pt"), run / ("epoch_" + epochs + ".pt"));
+}
+
 // A run killed with SIGKILL mid-training resumes from its last complete epoch and ends with the
 // same weights as an uninterrupted run.
 TEST(TrainCli, KilledRunResumesToTheSameWeights) {
@@ -103,40 +149,45 @@ TEST(TrainCli, KilledRunResumesToTheSameWeights) {
   };
   const auto ref = (dir / "ref").string();
   ASSERT_EQ(run_rpn(train_args(ref), dir).exit_code, 0);
+  expect_killed_run_resumes(dir, train_args, ref, epochs);
+}
 
-  // The same run in the background, killed as soon as its first checkpoint exists.
-  const auto run = dir / "run";
-  std::string cmd = shell_quote((binary_dir() / "rpn").string());
-  for (const auto& a : train_args(run.string())) cmd.append(" ").append(shell_quote(a));
-  cmd.append(" </dev/null >/dev/null 2>&1 & echo $!");
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  long pid = 0;
-  ASSERT_EQ(std::fscanf(p, "%ld", &pid), 1);
-  pclose(p);
-  for (int i = 0; i < 60000 && !std::filesystem::exists(run / "epoch_1.pt"); ++i) {
-    usleep(1000);
+// Kitchen at tiny scale, streamed from the on-disk cache (--data-memory-mib 0): training runs,
+// gives the weights of the in-memory path, is deterministic, and a killed run resumes to the
+// uninterrupted weights.
+TEST(TrainCli, KitchenStreamedTrainingIsDeterministicAndResumes) {
+  TempDir dir;
+  const auto data = (dir / "k.h5").string(), val = (dir / "kv.h5").string();
+  for (const auto& [out, demos, seed] :
+       {std::tuple{data, "6", "0"}, std::tuple{val, "2", "1000000"}}) {
+    auto g = run_rpn({"generate", "--task", "kitchen-i3-d2", "--demos", demos, "--seed", seed,
+                      "--teleport", "--out", out, "--quiet"},
+                     dir);
+    ASSERT_EQ(g.exit_code, 0) << g.err;
   }
-  ASSERT_TRUE(std::filesystem::exists(run / "epoch_1.pt"));
-  ASSERT_EQ(kill(static_cast<pid_t>(pid), SIGKILL), 0);
-  while (kill(static_cast<pid_t>(pid), 0) == 0) usleep(1000);  // gone (reaped by init)
-  ASSERT_FALSE(std::filesystem::exists(run / ("epoch_" + epochs + ".pt")))
-      << "the run finished before it was killed";
-
-  auto resumed = train_args(run.string());
-  resumed.push_back("--resume");
-  auto r = run_rpn(resumed, dir);
+  const std::string epochs = "4";
+  const auto cache = (dir / "cache").string();
+  auto streamed = [&](const std::string& out) {
+    return std::vector<std::string>{"train", "--model", "rpn", "--data", data, "--val", val,
+                                    "--out", out, "--epochs", epochs, "--batch", "16", "--quiet",
+                                    "--data-memory-mib", "0", "--cache-dir", cache};
+  };
+  const auto ref = dir / "ref";
+  auto r = run_rpn(streamed(ref.string()), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  auto a = models::load_checkpoint(dir / "ref" / ("epoch_" + epochs + ".pt"));
-  auto b = models::load_checkpoint(run / ("epoch_" + epochs + ".pt"));
-  ASSERT_TRUE(a.ok()) << a.error().message;
-  ASSERT_TRUE(b.ok()) << b.error().message;
-  const auto pa = a->net->named_parameters();
-  const auto pb = b->net->named_parameters();
-  ASSERT_EQ(pa.size(), pb.size());
-  for (const auto& item : pa) {
-    EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
+  int cached = 0;
+  for (const auto& e : std::filesystem::directory_iterator(cache)) {
+    cached += e.path().extension() == ".rpnstore" ? 1 : 0;
   }
+  EXPECT_EQ(cached, 2);
+  // The same run again (reusing the cache files) and in memory: the same weights.
+  ASSERT_EQ(run_rpn(streamed((dir / "again").string()), dir).exit_code, 0);
+  expect_same_weights(ref / ("epoch_" + epochs + ".pt"), dir / "again" / ("epoch_" + epochs + ".pt"));
+  auto in_memory = streamed((dir / "mem").string());
+  in_memory.resize(in_memory.size() - 4);
+  ASSERT_EQ(run_rpn(in_memory, dir).exit_code, 0);
+  expect_same_weights(ref / ("epoch_" + epochs + ".pt"), dir / "mem" / ("epoch_" + epochs + ".pt"));
+  expect_killed_run_resumes(dir, streamed, ref, epochs);
 }
 
 }  // namespace

@@ -22,10 +22,12 @@ TrainInputs inputs() {
   spec.episodes = 24;
   spec.steps = 8;
   TrainInputs in;
-  in.train = models::testing::shared_episodes(spec);
+  in.train = *data::StepStore::from_episodes(models::testing::synthetic_episodes(spec),
+                                             spec.num_objects, spec.predicates);
   spec.seed = 2;
   spec.episodes = 6;
-  in.val = models::testing::shared_episodes(spec);
+  in.val = *data::StepStore::from_episodes(models::testing::synthetic_episodes(spec),
+                                           spec.num_objects, spec.predicates);
   in.domain = "synthetic";
   in.task = "synthetic";
   in.num_objects = spec.num_objects;

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <cstring>
 #include <numeric>
+#include <unordered_map>
 #include <utility>
 
 #include "rpn/base/check.h"
@@ -22,6 +24,54 @@ int64_t DatasetInfo::observation_size() const {
   int64_t n = 1;
   for (int64_t d : observation_shape) n *= d;
   return n;
+}
+
+int64_t DatasetInfo::crop_size() const {
+  return has_images() ? observation_shape[1] * observation_shape[2] * observation_shape[3] : 0;
+}
+
+void build_crop_table(std::span<const uint8_t> observations, int64_t steps, int64_t objects,
+                      int64_t crop_size, int64_t base, CropTable* out) {
+  RPN_CHECK(static_cast<int64_t>(observations.size()) == steps * objects * crop_size,
+            "crop table of {} bytes for {} x {} x {}", observations.size(), steps, objects,
+            crop_size);
+  const size_t cs = static_cast<size_t>(crop_size);
+  out->crops.clear();
+  out->count = 0;
+  out->index.resize(static_cast<size_t>(steps * objects));
+  // Byte hash -> first local row with that hash; collisions chain through `next`.
+  std::unordered_map<uint64_t, int64_t> first;
+  std::vector<int64_t> next;
+  first.reserve(static_cast<size_t>(objects) * 4);
+  for (int64_t k = 0; k < steps * objects; ++k) {
+    const uint8_t* c = observations.data() + static_cast<size_t>(k) * cs;
+    Hasher h;
+    h.add_bytes(c, cs);
+    const uint64_t key = h.digest();
+    int64_t row = -1;
+    auto it = first.find(key);
+    if (it != first.end()) {
+      for (int64_t r = it->second; r >= 0; r = next[static_cast<size_t>(r)]) {
+        if (std::memcmp(out->crops.data() + static_cast<size_t>(r) * cs, c, cs) == 0) {
+          row = r;
+          break;
+        }
+      }
+    }
+    if (row < 0) {
+      row = out->count++;
+      out->crops.insert(out->crops.end(), c, c + cs);
+      if (it == first.end()) {
+        first.emplace(key, row);
+        next.push_back(-1);
+      } else {
+        next.push_back(it->second);  // chain: the new row first
+        it->second = row;
+      }
+    }
+    RPN_CHECK(base + row < INT32_MAX, "more than 2^31 crops");
+    out->index[static_cast<size_t>(k)] = static_cast<int32_t>(base + row);
+  }
 }
 
 namespace {
@@ -489,6 +539,7 @@ DatasetSizes& DatasetSizes::operator+=(const DatasetSizes& o) {
   satisfied_rows += o.satisfied_rows;
   dependency_rows += o.dependency_rows;
   goal_atoms += o.goal_atoms;
+  crops += o.crops;
   return *this;
 }
 
@@ -500,6 +551,16 @@ DatasetSizes Dataset::sizes() const {
   s.satisfied_rows = satisfied_offset.back();
   s.dependency_rows = dependency_offset.back();
   s.goal_atoms = goal_offset.back();
+  if (info.has_images()) {
+    CropTable t;
+    const int64_t n = info.observation_shape[0], obs = info.observation_size();
+    for (int64_t e = 0; e < num_episodes(); ++e) {
+      const int64_t b = episode_offset[u(e)], steps = episode_offset[u(e) + 1] - b;
+      build_crop_table({observation.data() + u(b * obs), u(steps * obs)}, steps, n,
+                       info.crop_size(), 0, &t);
+      s.crops += t.count;
+    }
+  }
   return s;
 }
 
@@ -515,12 +576,17 @@ struct DatasetWriter::Impl {
   DatasetSizes total, written;
   std::vector<ExtraSpec> extras;
   Handle file;
-  Handle groups[5];
-  Column step_offset, seed, index, rejected, goal_offset, goal_atoms;
+  Handle groups[6];
+  Column step_offset, seed, index, rejected, goal_offset, goal_atoms, crop_offset;
+  Column crop_index, crop_pixels;  // image datasets (format 2): instead of `observation`
+  CropTable crop_table;            // scratch
   Column action, observation, symbolic, level_offset, satisfied_offset, dependency_offset;
   Column goal, goal_mask, focus, reachable, satisfied, dependency;
   std::vector<Column> extra_cols;
   bool finished = false;
+
+  // Image observations as a crop table (format 2; a format-1 info writes the dense layout).
+  bool crop_layout() const { return info.has_images() && info.format_version >= 2; }
 
   Status open(bool compress) {
     Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
@@ -550,6 +616,8 @@ struct DatasetWriter::Impl {
     RPN_RETURN_IF_ERROR(attr_scalar<int64_t>(root, "num_satisfied_rows", total.satisfied_rows));
     RPN_RETURN_IF_ERROR(attr_scalar<int64_t>(root, "num_dependency_rows", total.dependency_rows));
     RPN_RETURN_IF_ERROR(attr_scalar<int64_t>(root, "num_goal_atoms", total.goal_atoms));
+    const bool images = crop_layout();
+    if (images) RPN_RETURN_IF_ERROR(attr_scalar<int64_t>(root, "num_crops", total.crops));
 
     const hsize_t NE = static_cast<hsize_t>(total.episodes), S = static_cast<hsize_t>(total.steps);
     const hsize_t TL = static_cast<hsize_t>(total.levels);
@@ -568,9 +636,15 @@ struct DatasetWriter::Impl {
     groups[1] = make_group(root, "steps");
     const hid_t s = groups[1].get();
     RPN_RETURN_IF_ERROR(make_column<int32_t>(&action, s, "action", {S}, z));
-    std::vector<hsize_t> obs_dims{S};
-    for (int64_t x : info.observation_shape) obs_dims.push_back(static_cast<hsize_t>(x));
-    RPN_RETURN_IF_ERROR(make_column<uint8_t>(&observation, s, "observation", obs_dims, z));
+    if (images) {
+      const hsize_t N = static_cast<hsize_t>(info.num_objects);
+      RPN_RETURN_IF_ERROR(make_column<int64_t>(&crop_offset, e, "crop_offset", {NE + 1}, z));
+      RPN_RETURN_IF_ERROR(make_column<int32_t>(&crop_index, s, "crop_index", {S, N}, z));
+    } else {
+      std::vector<hsize_t> obs_dims{S};
+      for (int64_t x : info.observation_shape) obs_dims.push_back(static_cast<hsize_t>(x));
+      RPN_RETURN_IF_ERROR(make_column<uint8_t>(&observation, s, "observation", obs_dims, z));
+    }
     RPN_RETURN_IF_ERROR(make_column<uint8_t>(&symbolic, s, "symbolic", {S, E, P}, z));
     RPN_RETURN_IF_ERROR(make_column<int64_t>(&level_offset, s, "level_offset", {S + 1}, z));
     RPN_RETURN_IF_ERROR(make_column<int64_t>(&satisfied_offset, s, "satisfied_offset", {S + 1}, z));
@@ -592,6 +666,12 @@ struct DatasetWriter::Impl {
                                              {static_cast<hsize_t>(total.dependency_rows),
                                               static_cast<hsize_t>(info.dependency_width())},
                                              z));
+    if (images) {
+      groups[5] = make_group(root, "crops");
+      std::vector<hsize_t> dims{static_cast<hsize_t>(total.crops)};
+      for (size_t k = 1; k < 4; ++k) dims.push_back(static_cast<hsize_t>(info.observation_shape[k]));
+      RPN_RETURN_IF_ERROR(make_column<uint8_t>(&crop_pixels, groups[5].get(), "pixels", dims, z));
+    }
     groups[4] = make_group(root, "extras");
     extra_cols.resize(extras.size());
     for (size_t k = 0; k < extras.size(); ++k) {
@@ -611,6 +691,7 @@ struct DatasetWriter::Impl {
          {&step_offset, &goal_offset, &level_offset, &satisfied_offset, &dependency_offset}) {
       RPN_RETURN_IF_ERROR(c->append_offsets(zero, 0, true));
     }
+    if (images) RPN_RETURN_IF_ERROR(crop_offset.append_offsets(zero, 0, true));
     return ok_status();
   }
 
@@ -627,7 +708,13 @@ struct DatasetWriter::Impl {
         }
       }
     }
-    const DatasetSizes n = d.sizes();
+    DatasetSizes n;
+    n.episodes = d.num_episodes();
+    n.steps = d.num_steps();
+    n.levels = d.num_levels_total();
+    n.satisfied_rows = d.satisfied_offset.back();
+    n.dependency_rows = d.dependency_offset.back();
+    n.goal_atoms = d.goal_offset.back();
     RPN_RETURN_IF_ERROR(step_offset.append_offsets(d.episode_offset, written.steps, false));
     RPN_RETURN_IF_ERROR(seed.append_vec(d.episode_seed));
     RPN_RETURN_IF_ERROR(index.append_vec(d.episode_index));
@@ -635,7 +722,24 @@ struct DatasetWriter::Impl {
     RPN_RETURN_IF_ERROR(goal_offset.append_offsets(d.goal_offset, written.goal_atoms, false));
     RPN_RETURN_IF_ERROR(goal_atoms.append_vec(d.goal_atoms));
     RPN_RETURN_IF_ERROR(action.append_vec(d.action));
-    RPN_RETURN_IF_ERROR(observation.append_vec(d.observation));
+    if (crop_layout()) {
+      // Each episode's distinct crops once, plus N crop rows per step (format 2).
+      const int64_t obs = info.observation_size();
+      int64_t crops = written.crops;
+      for (int64_t e = 0; e < d.num_episodes(); ++e) {
+        const int64_t i0 = d.episode_offset[u(e)], steps = d.episode_offset[u(e) + 1] - i0;
+        build_crop_table({d.observation.data() + u(i0 * obs), u(steps * obs)}, steps,
+                         info.num_objects, info.crop_size(), crops, &crop_table);
+        RPN_RETURN_IF_ERROR(crop_pixels.append_vec(crop_table.crops));
+        RPN_RETURN_IF_ERROR(crop_index.append_vec(crop_table.index));
+        crops += crop_table.count;
+        const std::vector<int64_t> end{crops};
+        RPN_RETURN_IF_ERROR(crop_offset.append(end.data(), 1));
+      }
+      n.crops = crops - written.crops;
+    } else {
+      RPN_RETURN_IF_ERROR(observation.append_vec(d.observation));
+    }
     RPN_RETURN_IF_ERROR(symbolic.append_vec(d.symbolic));
     RPN_RETURN_IF_ERROR(level_offset.append_offsets(d.level_offset, written.levels, false));
     RPN_RETURN_IF_ERROR(
@@ -672,7 +776,8 @@ struct DatasetWriter::Impl {
     if (!(written.episodes == total.episodes && written.steps == total.steps &&
           written.levels == total.levels && written.satisfied_rows == total.satisfied_rows &&
           written.dependency_rows == total.dependency_rows &&
-          written.goal_atoms == total.goal_atoms)) {
+          written.goal_atoms == total.goal_atoms &&
+          (!crop_layout() || written.crops == total.crops))) {
       return Error{"fewer rows were appended than the file was sized for"};
     }
     for (Column* c : all_columns()) c->ds.reset();
@@ -685,9 +790,10 @@ struct DatasetWriter::Impl {
 
   std::vector<Column*> all_columns() {
     std::vector<Column*> v = {
-        &step_offset, &seed,        &index,    &rejected,     &goal_offset,      &goal_atoms,
-        &action,      &observation, &symbolic, &level_offset, &satisfied_offset, &dependency_offset,
-        &goal,        &goal_mask,   &focus,    &reachable,    &satisfied,        &dependency};
+        &step_offset, &seed,        &index,       &rejected,    &goal_offset,      &goal_atoms,
+        &action,      &observation, &symbolic,    &level_offset, &satisfied_offset,
+        &dependency_offset,         &goal,        &goal_mask,   &focus,            &reachable,
+        &satisfied,   &dependency,  &crop_offset, &crop_index,  &crop_pixels};
     for (auto& c : extra_cols) v.push_back(&c);
     return v;
   }
@@ -752,6 +858,7 @@ class Reader {
       : file_(file), what_(std::move(what)), max_bytes_(std::max<uint64_t>(file_bytes, 1) * 1100) {}
 
   Error error(const std::string& msg) const { return Error{fmt::format("{}: {}", what_, msg)}; }
+  uint64_t max_bytes() const { return max_bytes_; }
 
   Result<Handle> open_group(const char* name) const {
     if (H5Lexists(file_, name, H5P_DEFAULT) <= 0) return error(fmt::format("no group '{}'", name));
@@ -877,9 +984,10 @@ Status take(Result<T> r, T* out) {
 Result<DatasetInfo> read_info(const Reader& r) {
   DatasetInfo info;
   RPN_RETURN_IF_ERROR(take(r.attr_scalar<int32_t>("format_version"), &info.format_version));
-  if (info.format_version != kFormatVersion) {
-    return r.error(fmt::format("format version {} is not supported (this build reads {})",
-                               info.format_version, kFormatVersion));
+  if (info.format_version < kOldestReadableFormatVersion || info.format_version > kFormatVersion) {
+    return r.error(fmt::format("format version {} is not supported (this build reads {} to {})",
+                               info.format_version, kOldestReadableFormatVersion,
+                               kFormatVersion));
   }
   RPN_RETURN_IF_ERROR(take(r.attr_string("task"), &info.task));
   RPN_RETURN_IF_ERROR(take(r.attr_string("domain"), &info.domain));
@@ -930,159 +1038,14 @@ Status check_offsets(const Reader& r, const char* name, const std::vector<int64_
   return ok_status();
 }
 
-Status read_contents(const Reader& r, hid_t file, Dataset* d) {
-  auto info = read_info(r);
-  if (!info.ok()) return info.error();
-  d->info = std::move(*info);
-  auto sizes = read_sizes(r);
-  if (!sizes.ok()) return sizes.error();
-  const int64_t num_episodes = sizes->episodes, num_steps = sizes->steps;
-  const hsize_t NE = static_cast<hsize_t>(num_episodes), S = static_cast<hsize_t>(num_steps);
-  const hsize_t cells = static_cast<hsize_t>(d->info.num_cells());
+// An opened bulk array: its dims (checked at open) and a row-range reader.
+struct Bulk {
+  Handle ds;
   std::vector<hsize_t> dims;
-
-  // Episodes.
-  auto eg = r.open_group("episodes");
-  if (!eg.ok()) return eg.error();
-  const hid_t e = eg->get();
-  RPN_RETURN_IF_ERROR(r.vector<int64_t>(e, "step_offset", NE + 1, &d->episode_offset));
-  RPN_RETURN_IF_ERROR(r.vector<uint64_t>(e, "seed", NE, &d->episode_seed));
-  RPN_RETURN_IF_ERROR(r.vector<int32_t>(e, "index", NE, &d->episode_index));
-  RPN_RETURN_IF_ERROR(r.vector<int32_t>(e, "rejected", NE, &d->episode_rejected));
-  RPN_RETURN_IF_ERROR(r.vector<int64_t>(e, "goal_offset", NE + 1, &d->goal_offset));
-  RPN_RETURN_IF_ERROR(r.array<int32_t>(e, "goal_atoms", 2, &dims, &d->goal_atoms));
-  if (dims[1] != 3) return r.error("goal_atoms is not (G x 3)");
-  RPN_RETURN_IF_ERROR(check_offsets(r, "episodes/step_offset", d->episode_offset, num_steps));
-  RPN_RETURN_IF_ERROR(
-      check_offsets(r, "episodes/goal_offset", d->goal_offset, static_cast<int64_t>(dims[0])));
-  for (int64_t k = 0; k < num_episodes; ++k) {
-    if (d->episode_offset[static_cast<size_t>(k) + 1] ==
-        d->episode_offset[static_cast<size_t>(k)]) {
-      return r.error(fmt::format("episode {} has no steps", k));
-    }
-  }
-
-  // Steps.
-  auto sg = r.open_group("steps");
-  if (!sg.ok()) return sg.error();
-  const hid_t s = sg->get();
-  RPN_RETURN_IF_ERROR(r.vector<int32_t>(s, "action", S, &d->action));
-  const int obs_rank = static_cast<int>(d->info.observation_shape.size()) + 1;
-  RPN_RETURN_IF_ERROR(r.array<uint8_t>(s, "observation", obs_rank, &dims, &d->observation));
-  if (dims[0] != S) return r.error("observation has the wrong number of steps");
-  for (size_t k = 1; k < dims.size(); ++k) {
-    if (dims[k] != static_cast<hsize_t>(d->info.observation_shape[k - 1])) {
-      return r.error("observation shape differs from the observation_shape attribute");
-    }
-  }
-  RPN_RETURN_IF_ERROR(r.array<uint8_t>(s, "symbolic", 3, &dims, &d->symbolic));
-  if (dims[0] != S || dims[1] * dims[2] != cells) return r.error("symbolic is not (S x E x P)");
-  RPN_RETURN_IF_ERROR(r.vector<int64_t>(s, "level_offset", S + 1, &d->level_offset));
-  RPN_RETURN_IF_ERROR(r.vector<int64_t>(s, "satisfied_offset", S + 1, &d->satisfied_offset));
-  RPN_RETURN_IF_ERROR(r.vector<int64_t>(s, "dependency_offset", S + 1, &d->dependency_offset));
-  const int na = static_cast<int>(d->info.action_names.size());
-  for (int32_t a : d->action) {
-    if (a < 0 || a >= na) return r.error(fmt::format("action {} is not an action index", a));
-  }
-
-  // Levels.
-  auto lg = r.open_group("levels");
-  if (!lg.ok()) return lg.error();
-  const hid_t l = lg->get();
-  RPN_RETURN_IF_ERROR(r.array<uint8_t>(l, "reachable", 1, &dims, &d->reachable));
-  const hsize_t TL = dims[0];
-  for (auto [name, dst] : {std::pair{"goal", &d->goal}, std::pair{"goal_mask", &d->goal_mask},
-                           std::pair{"focus", &d->focus}}) {
-    RPN_RETURN_IF_ERROR(r.array<uint8_t>(l, name, 3, &dims, dst));
-    if (dims[0] != TL || dims[1] * dims[2] != cells) {
-      return r.error(fmt::format("levels/{} is not (TL x E x P)", name));
-    }
-  }
-  if (static_cast<int64_t>(TL) != sizes->levels) return r.error("levels differ from num_levels");
-  RPN_RETURN_IF_ERROR(
-      check_offsets(r, "steps/level_offset", d->level_offset, static_cast<int64_t>(TL)));
-  for (int64_t i = 0; i < num_steps; ++i) {
-    if (d->num_levels(i) < 1) return r.error(fmt::format("step {} has no levels", i));
-  }
-
-  // Label rows.
-  auto rg = r.open_group("labels");
-  if (!rg.ok()) return rg.error();
-  const hid_t lab = rg->get();
-  RPN_RETURN_IF_ERROR(r.array<int32_t>(lab, "satisfied", 2, &dims, &d->satisfied));
-  if (dims[1] != static_cast<hsize_t>(d->info.satisfied_width())) {
-    return r.error("labels/satisfied has the wrong row width");
-  }
-  RPN_RETURN_IF_ERROR(check_offsets(r, "steps/satisfied_offset", d->satisfied_offset,
-                                    static_cast<int64_t>(dims[0])));
-  RPN_RETURN_IF_ERROR(r.array<int32_t>(lab, "dependency", 2, &dims, &d->dependency));
-  if (dims[1] != static_cast<hsize_t>(d->info.dependency_width())) {
-    return r.error("labels/dependency has the wrong row width");
-  }
-  RPN_RETURN_IF_ERROR(check_offsets(r, "steps/dependency_offset", d->dependency_offset,
-                                    static_cast<int64_t>(dims[0])));
-  // Row contents index entities and levels: range-check them so consumers can trust them.
-  const int E = d->info.num_entities;
-  for (int64_t i = 0; i < num_steps; ++i) {
-    const int L = d->num_levels(i);
-    for (int64_t k = 0; k < d->num_satisfied_rows(i); ++k) {
-      auto row = d->satisfied_row(i, k);
-      if (row[0] < 0 || row[0] >= L || row[1] < 0 || row[1] >= E) {
-        return r.error(fmt::format("satisfied row {} of step {} is out of range", k, i));
-      }
-    }
-    for (int64_t k = 0; k < d->num_dependency_rows(i); ++k) {
-      auto row = d->dependency_row(i, k);
-      if (row[0] < 0 || row[0] >= L || row[1] < 0 || row[1] >= E || row[2] < 0 || row[2] >= E) {
-        return r.error(fmt::format("dependency row {} of step {} is out of range", k, i));
-      }
-    }
-  }
-
-  // Extras: every dataset of the group, in name order (HDF5 keeps links sorted by name).
-  auto xg = r.open_group("extras");
-  if (!xg.ok()) return xg.error();
-  H5G_info_t ginfo;
-  if (H5Gget_info(xg->get(), &ginfo) < 0) return r.error("cannot list extras");
-  for (hsize_t k = 0; k < ginfo.nlinks; ++k) {
-    char name[256];
-    const ssize_t len = H5Lget_name_by_idx(xg->get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, name,
-                                           sizeof(name), H5P_DEFAULT);
-    if (len <= 0 || len >= static_cast<ssize_t>(sizeof(name))) return r.error("bad extra name");
-    if (d->extras.size() <= k) d->extras.emplace_back();
-    ExtraArray& x = d->extras[static_cast<size_t>(k)];
-    x.name = name;
-    x.shape.clear();
-    Handle ds(H5Dopen2(xg->get(), name, H5P_DEFAULT), H5Dclose);
-    if (!ds.valid()) return r.error(fmt::format("cannot open extra '{}'", name));
-    Handle space(H5Dget_space(ds.get()), H5Sclose);
-    const int rank = H5Sget_simple_extent_ndims(space.get());
-    if (rank < 1 || rank > 8) return r.error(fmt::format("extra '{}' has a bad rank", name));
-    ds.reset();
-    RPN_RETURN_IF_ERROR(r.array<float>(xg->get(), name, rank, &dims, &x.data));
-    if (dims[0] != S) return r.error(fmt::format("extra '{}' has the wrong number of steps", name));
-    for (int q = 1; q < rank; ++q)
-      x.shape.push_back(static_cast<int64_t>(dims[static_cast<size_t>(q)]));
-  }
-  d->extras.resize(static_cast<size_t>(ginfo.nlinks));
-  (void)file;
-  return ok_status();
-}
+  hsize_t row_elems = 1;
+};
 
 bool looks_like_hdf5(const std::filesystem::path& path) { return H5Fis_hdf5(path.c_str()) > 0; }
-
-}  // namespace
-
-Status write_dataset(const std::filesystem::path& path, const Dataset& dataset,
-                     const WriteOptions& options) {
-  auto w =
-      DatasetWriter::create(path, dataset.info, dataset.sizes(), dataset.extra_specs(), options);
-  if (!w.ok()) return w.error();
-  RPN_RETURN_IF_ERROR((*w)->append(dataset));
-  return (*w)->finish();
-}
-
-namespace {
 
 uint64_t file_bytes(const std::filesystem::path& path) {
   std::error_code ec;
@@ -1109,6 +1072,350 @@ Result<Handle> open_for_read(const std::filesystem::path& path) {
 
 }  // namespace
 
+struct DatasetReader::Impl {
+  Handle file;
+  std::unique_ptr<Reader> r;
+  Dataset t;  // small tables only
+  DatasetSizes sizes;
+  bool crop_table = false;
+  Handle groups[6];
+  Bulk observation, crop_index, crops, symbolic, goal, goal_mask, focus, satisfied, dependency;
+
+  // Opens `name` in `loc`, checks its rank and total size, records its dims.
+  template <typename T>
+  Status open_bulk(hid_t loc, const char* name, int rank, Bulk* b) {
+    if (H5Lexists(loc, name, H5P_DEFAULT) <= 0) return r->error(fmt::format("no dataset '{}'", name));
+    Handle dapl(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
+    H5Pset_chunk_cache(dapl.get(), 521, kChunkCacheBytes, 1.0);
+    b->ds = Handle(H5Dopen2(loc, name, dapl.get()), H5Dclose);
+    if (!b->ds.valid()) return r->error(fmt::format("cannot open dataset '{}'", name));
+    Handle space(H5Dget_space(b->ds.get()), H5Sclose);
+    const int got = H5Sget_simple_extent_ndims(space.get());
+    if (got != rank) return r->error(fmt::format("dataset '{}' has rank {}, want {}", name, got, rank));
+    b->dims.assign(static_cast<size_t>(rank), 0);
+    H5Sget_simple_extent_dims(space.get(), b->dims.data(), nullptr);
+    hsize_t total = 1;
+    for (hsize_t d : b->dims) total *= d;
+    if (total > (hsize_t{1} << 40) || total * sizeof(T) > r->max_bytes()) {
+      return r->error(fmt::format("dataset '{}' is implausibly large (corrupt file?)", name));
+    }
+    b->row_elems = 1;
+    for (size_t k = 1; k < b->dims.size(); ++k) b->row_elems *= b->dims[k];
+    return ok_status();
+  }
+
+  template <typename T>
+  Status rows(Bulk& b, const char* name, int64_t first, int64_t count, std::vector<T>* out) {
+    RPN_CHECK(first >= 0 && count >= 0 && static_cast<hsize_t>(first + count) <= b.dims[0],
+              "rows [{}, +{}) of '{}' ({} rows)", first, count, name, b.dims[0]);
+    out->resize(static_cast<size_t>(static_cast<hsize_t>(count) * b.row_elems));
+    if (count == 0 || b.row_elems == 0) return ok_status();
+    Handle fspace(H5Dget_space(b.ds.get()), H5Sclose);
+    std::vector<hsize_t> start(b.dims.size(), 0), cnt = b.dims;
+    start[0] = static_cast<hsize_t>(first);
+    cnt[0] = static_cast<hsize_t>(count);
+    H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, cnt.data(), nullptr);
+    Handle mspace(H5Screate_simple(static_cast<int>(cnt.size()), cnt.data(), nullptr), H5Sclose);
+    if (H5Dread(b.ds.get(), H5Types<T>::mem(), mspace.get(), fspace.get(), H5P_DEFAULT,
+                out->data()) < 0) {
+      return r->error(fmt::format("cannot read dataset '{}' (corrupt or truncated file)", name));
+    }
+    return ok_status();
+  }
+
+  Status open_tables() {
+    auto info = read_info(*r);
+    if (!info.ok()) return info.error();
+    t.info = std::move(*info);
+    auto z = read_sizes(*r);
+    if (!z.ok()) return z.error();
+    sizes = *z;
+    Dataset* d = &t;
+    const int64_t num_episodes = sizes.episodes, num_steps = sizes.steps;
+    const hsize_t NE = static_cast<hsize_t>(num_episodes), S = static_cast<hsize_t>(num_steps);
+    const hsize_t cells = static_cast<hsize_t>(d->info.num_cells());
+    crop_table = d->info.format_version >= 2 && d->info.has_images();
+    std::vector<hsize_t> dims;
+
+    // Episodes.
+    auto eg = r->open_group("episodes");
+    if (!eg.ok()) return eg.error();
+    groups[0] = std::move(*eg);
+    const hid_t e = groups[0].get();
+    RPN_RETURN_IF_ERROR(r->vector<int64_t>(e, "step_offset", NE + 1, &d->episode_offset));
+    RPN_RETURN_IF_ERROR(r->vector<uint64_t>(e, "seed", NE, &d->episode_seed));
+    RPN_RETURN_IF_ERROR(r->vector<int32_t>(e, "index", NE, &d->episode_index));
+    RPN_RETURN_IF_ERROR(r->vector<int32_t>(e, "rejected", NE, &d->episode_rejected));
+    RPN_RETURN_IF_ERROR(r->vector<int64_t>(e, "goal_offset", NE + 1, &d->goal_offset));
+    RPN_RETURN_IF_ERROR(r->array<int32_t>(e, "goal_atoms", 2, &dims, &d->goal_atoms));
+    if (dims[1] != 3) return r->error("goal_atoms is not (G x 3)");
+    RPN_RETURN_IF_ERROR(check_offsets(*r, "episodes/step_offset", d->episode_offset, num_steps));
+    RPN_RETURN_IF_ERROR(
+        check_offsets(*r, "episodes/goal_offset", d->goal_offset, static_cast<int64_t>(dims[0])));
+    for (int64_t k = 0; k < num_episodes; ++k) {
+      if (d->episode_offset[u(k) + 1] == d->episode_offset[u(k)]) {
+        return r->error(fmt::format("episode {} has no steps", k));
+      }
+    }
+
+    // Steps.
+    auto sg = r->open_group("steps");
+    if (!sg.ok()) return sg.error();
+    groups[1] = std::move(*sg);
+    const hid_t s = groups[1].get();
+    RPN_RETURN_IF_ERROR(r->vector<int32_t>(s, "action", S, &d->action));
+    if (crop_table) {
+      // Format 2 images: episodes/crop_offset, steps/crop_index (S x N), crops/pixels.
+      std::vector<int64_t> crop_offset;
+      RPN_RETURN_IF_ERROR(r->vector<int64_t>(e, "crop_offset", NE + 1, &crop_offset));
+      auto z2 = r->attr_scalar<int64_t>("num_crops");
+      if (!z2.ok()) return z2.error();
+      sizes.crops = *z2;
+      if (sizes.crops < 0) return r->error("bad size attributes");
+      RPN_RETURN_IF_ERROR(check_offsets(*r, "episodes/crop_offset", crop_offset, sizes.crops));
+      crop_offset_ = std::move(crop_offset);
+      RPN_RETURN_IF_ERROR(open_bulk<int32_t>(s, "crop_index", 2, &crop_index));
+      if (crop_index.dims[0] != S ||
+          crop_index.dims[1] != static_cast<hsize_t>(d->info.num_objects)) {
+        return r->error("steps/crop_index is not (S x N)");
+      }
+      auto cg = r->open_group("crops");
+      if (!cg.ok()) return cg.error();
+      groups[5] = std::move(*cg);
+      RPN_RETURN_IF_ERROR(open_bulk<uint8_t>(groups[5].get(), "pixels", 4, &crops));
+      if (crops.dims[0] != static_cast<hsize_t>(sizes.crops)) {
+        return r->error("crops/pixels differs from num_crops");
+      }
+      for (size_t k = 1; k < 4; ++k) {
+        if (crops.dims[k] != static_cast<hsize_t>(d->info.observation_shape[k])) {
+          return r->error("crops/pixels shape differs from the observation_shape attribute");
+        }
+      }
+    } else {
+      sizes.crops = d->info.has_images() ? -1 : 0;
+      const int obs_rank = static_cast<int>(d->info.observation_shape.size()) + 1;
+      RPN_RETURN_IF_ERROR(open_bulk<uint8_t>(s, "observation", obs_rank, &observation));
+      if (observation.dims[0] != S) return r->error("observation has the wrong number of steps");
+      for (size_t k = 1; k < observation.dims.size(); ++k) {
+        if (observation.dims[k] != static_cast<hsize_t>(d->info.observation_shape[k - 1])) {
+          return r->error("observation shape differs from the observation_shape attribute");
+        }
+      }
+    }
+    RPN_RETURN_IF_ERROR(open_bulk<uint8_t>(s, "symbolic", 3, &symbolic));
+    if (symbolic.dims[0] != S || symbolic.dims[1] * symbolic.dims[2] != cells) {
+      return r->error("symbolic is not (S x E x P)");
+    }
+    RPN_RETURN_IF_ERROR(r->vector<int64_t>(s, "level_offset", S + 1, &d->level_offset));
+    RPN_RETURN_IF_ERROR(r->vector<int64_t>(s, "satisfied_offset", S + 1, &d->satisfied_offset));
+    RPN_RETURN_IF_ERROR(r->vector<int64_t>(s, "dependency_offset", S + 1, &d->dependency_offset));
+    const int na = static_cast<int>(d->info.action_names.size());
+    for (int32_t a : d->action) {
+      if (a < 0 || a >= na) return r->error(fmt::format("action {} is not an action index", a));
+    }
+
+    // Levels.
+    auto lg = r->open_group("levels");
+    if (!lg.ok()) return lg.error();
+    groups[2] = std::move(*lg);
+    const hid_t l = groups[2].get();
+    RPN_RETURN_IF_ERROR(r->array<uint8_t>(l, "reachable", 1, &dims, &d->reachable));
+    const hsize_t TL = dims[0];
+    for (auto [name, b] :
+         {std::pair{"goal", &goal}, std::pair{"goal_mask", &goal_mask}, std::pair{"focus", &focus}}) {
+      RPN_RETURN_IF_ERROR(open_bulk<uint8_t>(l, name, 3, b));
+      if (b->dims[0] != TL || b->dims[1] * b->dims[2] != cells) {
+        return r->error(fmt::format("levels/{} is not (TL x E x P)", name));
+      }
+    }
+    if (static_cast<int64_t>(TL) != sizes.levels) return r->error("levels differ from num_levels");
+    RPN_RETURN_IF_ERROR(
+        check_offsets(*r, "steps/level_offset", d->level_offset, static_cast<int64_t>(TL)));
+    for (int64_t i = 0; i < num_steps; ++i) {
+      if (d->num_levels(i) < 1) return r->error(fmt::format("step {} has no levels", i));
+    }
+
+    // Label rows.
+    auto rg = r->open_group("labels");
+    if (!rg.ok()) return rg.error();
+    groups[3] = std::move(*rg);
+    const hid_t lab = groups[3].get();
+    RPN_RETURN_IF_ERROR(open_bulk<int32_t>(lab, "satisfied", 2, &satisfied));
+    if (satisfied.dims[1] != static_cast<hsize_t>(d->info.satisfied_width())) {
+      return r->error("labels/satisfied has the wrong row width");
+    }
+    RPN_RETURN_IF_ERROR(check_offsets(*r, "steps/satisfied_offset", d->satisfied_offset,
+                                      static_cast<int64_t>(satisfied.dims[0])));
+    RPN_RETURN_IF_ERROR(open_bulk<int32_t>(lab, "dependency", 2, &dependency));
+    if (dependency.dims[1] != static_cast<hsize_t>(d->info.dependency_width())) {
+      return r->error("labels/dependency has the wrong row width");
+    }
+    RPN_RETURN_IF_ERROR(check_offsets(*r, "steps/dependency_offset", d->dependency_offset,
+                                      static_cast<int64_t>(dependency.dims[0])));
+    auto xg = r->open_group("extras");
+    if (!xg.ok()) return xg.error();
+    groups[4] = std::move(*xg);
+    return ok_status();
+  }
+
+  // Label rows [first, first + count) of width w (satisfied: 2 entity columns checked from 1,
+  // dependency: 3) against their steps' level counts and E.
+  Status check_rows(const char* what, const std::vector<int64_t>& offset, int64_t first,
+                    const std::vector<int32_t>& rows, size_t w, int entity_columns) const {
+    const int64_t count = static_cast<int64_t>(rows.size() / w);
+    if (count == 0) return ok_status();
+    const int E = t.info.num_entities;
+    // The step of row `first`: the last step whose first row is <= first (skipping empty ones).
+    int64_t i = static_cast<int64_t>(std::upper_bound(offset.begin(), offset.end(), first) -
+                                     offset.begin()) - 1;
+    for (int64_t k = 0; k < count; ++k) {
+      const int64_t row = first + k;
+      while (offset[u(i) + 1] <= row) ++i;
+      const int32_t* x = rows.data() + u(k) * w;
+      bool bad = x[0] < 0 || x[0] >= t.num_levels(i);
+      for (int c = 1; c <= entity_columns; ++c) bad |= x[c] < 0 || x[c] >= E;
+      if (bad) {
+        return r->error(fmt::format("{} row {} of step {} is out of range", what,
+                                    row - offset[u(i)], i));
+      }
+    }
+    return ok_status();
+  }
+
+  std::vector<int64_t> crop_offset_;
+};
+
+DatasetReader::DatasetReader() = default;
+DatasetReader::~DatasetReader() = default;
+
+Result<std::unique_ptr<DatasetReader>> DatasetReader::open(const std::filesystem::path& path) {
+  auto file = open_for_read(path);
+  if (!file.ok()) return file.error();
+  std::unique_ptr<DatasetReader> out(new DatasetReader());
+  out->impl_ = std::make_unique<Impl>();
+  Impl& m = *out->impl_;
+  m.file = std::move(*file);
+  m.r = std::make_unique<Reader>(m.file.get(), path.string(), file_bytes(path));
+  RPN_RETURN_IF_ERROR(m.open_tables());
+  return out;
+}
+
+const DatasetInfo& DatasetReader::info() const { return impl_->t.info; }
+const DatasetSizes& DatasetReader::sizes() const { return impl_->sizes; }
+const Dataset& DatasetReader::tables() const { return impl_->t; }
+bool DatasetReader::has_crop_table() const { return impl_->crop_table; }
+const std::vector<int64_t>& DatasetReader::crop_offset() const { return impl_->crop_offset_; }
+
+Status DatasetReader::read_observation(int64_t first, int64_t count, std::vector<uint8_t>* out) {
+  quiet_hdf5();
+  RPN_CHECK(!impl_->crop_table, "read_observation on a file with a crop table");
+  return impl_->rows(impl_->observation, "observation", first, count, out);
+}
+
+Status DatasetReader::read_crop_index(int64_t first, int64_t count, std::vector<int32_t>* out) {
+  quiet_hdf5();
+  Impl& m = *impl_;
+  RPN_CHECK(m.crop_table, "read_crop_index on a file without a crop table");
+  RPN_RETURN_IF_ERROR(m.rows(m.crop_index, "crop_index", first, count, out));
+  // Every crop row lies in its episode's range.
+  const auto& eo = m.t.episode_offset;
+  const int64_t n = m.t.info.num_objects;
+  int64_t e = m.t.episode_of(first);
+  for (int64_t k = 0; k < count; ++k) {
+    const int64_t i = first + k;
+    while (eo[u(e) + 1] <= i) ++e;
+    for (int64_t o = 0; o < n; ++o) {
+      const int32_t c = (*out)[u(k * n + o)];
+      if (c < m.crop_offset_[u(e)] || c >= m.crop_offset_[u(e) + 1]) {
+        return m.r->error(fmt::format("crop_index of step {} is outside its episode's crops", i));
+      }
+    }
+  }
+  return ok_status();
+}
+
+Status DatasetReader::read_symbolic(int64_t first, int64_t count, std::vector<uint8_t>* out) {
+  quiet_hdf5();
+  return impl_->rows(impl_->symbolic, "symbolic", first, count, out);
+}
+
+Status DatasetReader::read_crops(int64_t first, int64_t count, std::vector<uint8_t>* out) {
+  quiet_hdf5();
+  RPN_CHECK(impl_->crop_table, "read_crops on a file without a crop table");
+  return impl_->rows(impl_->crops, "pixels", first, count, out);
+}
+
+Status DatasetReader::read_levels(LevelArray which, int64_t first, int64_t count,
+                                  std::vector<uint8_t>* out) {
+  quiet_hdf5();
+  Impl& m = *impl_;
+  switch (which) {
+    case LevelArray::kGoal: return m.rows(m.goal, "goal", first, count, out);
+    case LevelArray::kGoalMask: return m.rows(m.goal_mask, "goal_mask", first, count, out);
+    case LevelArray::kFocus: return m.rows(m.focus, "focus", first, count, out);
+  }
+  return ok_status();
+}
+
+Status DatasetReader::read_satisfied(int64_t first, int64_t count, std::vector<int32_t>* out) {
+  quiet_hdf5();
+  Impl& m = *impl_;
+  RPN_RETURN_IF_ERROR(m.rows(m.satisfied, "satisfied", first, count, out));
+  return m.check_rows("satisfied", m.t.satisfied_offset, first, *out,
+                      u(m.t.info.satisfied_width()), 1);
+}
+
+Status DatasetReader::read_dependency(int64_t first, int64_t count, std::vector<int32_t>* out) {
+  quiet_hdf5();
+  Impl& m = *impl_;
+  RPN_RETURN_IF_ERROR(m.rows(m.dependency, "dependency", first, count, out));
+  return m.check_rows("dependency", m.t.dependency_offset, first, *out,
+                      u(m.t.info.dependency_width()), 2);
+}
+
+Status DatasetReader::read_extras(std::vector<ExtraArray>* out) {
+  quiet_hdf5();
+  Impl& m = *impl_;
+  const Reader& r = *m.r;
+  const hid_t xg = m.groups[4].get();
+  const hsize_t S = static_cast<hsize_t>(m.sizes.steps);
+  std::vector<hsize_t> dims;
+  // Every dataset of the group, in name order (HDF5 keeps links sorted by name).
+  H5G_info_t ginfo;
+  if (H5Gget_info(xg, &ginfo) < 0) return r.error("cannot list extras");
+  for (hsize_t k = 0; k < ginfo.nlinks; ++k) {
+    char name[256];
+    const ssize_t len = H5Lget_name_by_idx(xg, ".", H5_INDEX_NAME, H5_ITER_INC, k, name,
+                                           sizeof(name), H5P_DEFAULT);
+    if (len <= 0 || len >= static_cast<ssize_t>(sizeof(name))) return r.error("bad extra name");
+    if (out->size() <= k) out->emplace_back();
+    ExtraArray& x = (*out)[static_cast<size_t>(k)];
+    x.name = name;
+    x.shape.clear();
+    Handle ds(H5Dopen2(xg, name, H5P_DEFAULT), H5Dclose);
+    if (!ds.valid()) return r.error(fmt::format("cannot open extra '{}'", name));
+    Handle space(H5Dget_space(ds.get()), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank < 1 || rank > 8) return r.error(fmt::format("extra '{}' has a bad rank", name));
+    ds.reset();
+    RPN_RETURN_IF_ERROR(r.array<float>(xg, name, rank, &dims, &x.data));
+    if (dims[0] != S) return r.error(fmt::format("extra '{}' has the wrong number of steps", name));
+    for (int q = 1; q < rank; ++q)
+      x.shape.push_back(static_cast<int64_t>(dims[static_cast<size_t>(q)]));
+  }
+  out->resize(static_cast<size_t>(ginfo.nlinks));
+  return ok_status();
+}
+
+Status write_dataset(const std::filesystem::path& path, const Dataset& dataset,
+                     const WriteOptions& options) {
+  auto w =
+      DatasetWriter::create(path, dataset.info, dataset.sizes(), dataset.extra_specs(), options);
+  if (!w.ok()) return w.error();
+  RPN_RETURN_IF_ERROR((*w)->append(dataset));
+  return (*w)->finish();
+}
+
 Result<DatasetInfo> read_dataset_info(const std::filesystem::path& path) {
   auto file = open_for_read(path);
   if (!file.ok()) return file.error();
@@ -1121,7 +1428,18 @@ Result<DatasetSizes> read_dataset_sizes(const std::filesystem::path& path) {
   Reader r(file->get(), path.string(), file_bytes(path));
   auto info = read_info(r);
   if (!info.ok()) return info.error();
-  return read_sizes(r);
+  auto z = read_sizes(r);
+  if (!z.ok()) return z.error();
+  if (info->has_images()) {
+    if (info->format_version >= 2) {
+      auto c = r.attr_scalar<int64_t>("num_crops");
+      if (!c.ok()) return c.error();
+      z->crops = *c;
+    } else {
+      z->crops = -1;
+    }
+  }
+  return z;
 }
 
 Result<Dataset> read_dataset(const std::filesystem::path& path) {
@@ -1131,10 +1449,48 @@ Result<Dataset> read_dataset(const std::filesystem::path& path) {
 }
 
 Status read_dataset_into(const std::filesystem::path& path, Dataset* out) {
-  auto file = open_for_read(path);
-  if (!file.ok()) return file.error();
-  Reader r(file->get(), path.string(), file_bytes(path));
-  return read_contents(r, file->get(), out);
+  auto reader = DatasetReader::open(path);
+  if (!reader.ok()) return reader.error();
+  DatasetReader& rd = **reader;
+  const Dataset& t = rd.tables();
+  const DatasetSizes& z = rd.sizes();
+  Dataset& d = *out;
+  // The small tables (copy-assignment reuses the arrays' capacity).
+  d.info = t.info;
+  d.info.format_version = kFormatVersion;  // in memory: the current layout
+  d.episode_offset = t.episode_offset;
+  d.episode_seed = t.episode_seed;
+  d.episode_index = t.episode_index;
+  d.episode_rejected = t.episode_rejected;
+  d.goal_offset = t.goal_offset;
+  d.goal_atoms = t.goal_atoms;
+  d.action = t.action;
+  d.level_offset = t.level_offset;
+  d.reachable = t.reachable;
+  d.satisfied_offset = t.satisfied_offset;
+  d.dependency_offset = t.dependency_offset;
+  // The bulk arrays, whole.
+  if (rd.has_crop_table()) {
+    std::vector<uint8_t> crops;
+    std::vector<int32_t> index;
+    RPN_RETURN_IF_ERROR(rd.read_crops(0, z.crops, &crops));
+    RPN_RETURN_IF_ERROR(rd.read_crop_index(0, z.steps, &index));
+    const size_t cs = u(t.info.crop_size());
+    d.observation.resize(index.size() * cs);
+    for (size_t k = 0; k < index.size(); ++k) {
+      std::memcpy(d.observation.data() + k * cs, crops.data() + u(index[k]) * cs, cs);
+    }
+  } else {
+    RPN_RETURN_IF_ERROR(rd.read_observation(0, z.steps, &d.observation));
+  }
+  RPN_RETURN_IF_ERROR(rd.read_symbolic(0, z.steps, &d.symbolic));
+  RPN_RETURN_IF_ERROR(rd.read_levels(DatasetReader::LevelArray::kGoal, 0, z.levels, &d.goal));
+  RPN_RETURN_IF_ERROR(
+      rd.read_levels(DatasetReader::LevelArray::kGoalMask, 0, z.levels, &d.goal_mask));
+  RPN_RETURN_IF_ERROR(rd.read_levels(DatasetReader::LevelArray::kFocus, 0, z.levels, &d.focus));
+  RPN_RETURN_IF_ERROR(rd.read_satisfied(0, t.satisfied_offset.back(), &d.satisfied));
+  RPN_RETURN_IF_ERROR(rd.read_dependency(0, t.dependency_offset.back(), &d.dependency));
+  return rd.read_extras(&d.extras);
 }
 
 std::string content_hash(const Dataset& d) {

@@ -23,8 +23,10 @@
 
 namespace rpn::data {
 
-// Bumped whenever the on-disk layout changes; readers reject other versions.
-inline constexpr int kFormatVersion = 1;
+// Bumped whenever the on-disk layout changes. Version 2 stores image observations as a per-episode
+// crop table (docs/data-format.md); readers accept versions 1 and 2 and reject others.
+inline constexpr int kFormatVersion = 2;
+inline constexpr int kOldestReadableFormatVersion = 1;
 
 // Per-dataset metadata (HDF5 attributes of the root group).
 struct DatasetInfo {
@@ -45,6 +47,9 @@ struct DatasetInfo {
   int num_cells() const { return num_entities * num_predicates; }
   int satisfied_width() const { return 3 + 2 * num_predicates; }
   int dependency_width() const { return 4 + 4 * num_predicates; }
+  // Image observations (N x H x W x 3): stored as a crop table from format version 2 on.
+  bool has_images() const { return observation_shape.size() == 4 && observation_shape[3] == 3; }
+  int64_t crop_size() const;  // H * W * 3 bytes per object crop (images only)
   bool operator==(const DatasetInfo&) const = default;
 };
 
@@ -56,9 +61,22 @@ struct DatasetSizes {
   int64_t satisfied_rows = 0;   // R
   int64_t dependency_rows = 0;  // Q
   int64_t goal_atoms = 0;       // G = sum of final-goal atoms over episodes
+  int64_t crops = 0;            // C = distinct object crops per episode, summed (images only)
   DatasetSizes& operator+=(const DatasetSizes& o);
   bool operator==(const DatasetSizes&) const = default;
 };
+
+// The distinct object crops of one episode, in order of first appearance (step-major, object-minor),
+// and for every step the N crop rows its objects show: step s object n = crops row
+// index[s * N + n] - base. Byte-exact: two crops share a row iff their bytes are equal.
+struct CropTable {
+  std::vector<uint8_t> crops;  // (count x crop_size)
+  int64_t count = 0;
+  std::vector<int32_t> index;  // (steps x N), base + local row
+};
+// Builds the table of `steps` consecutive observations ((steps x N x crop_size) bytes).
+void build_crop_table(std::span<const uint8_t> observations, int64_t steps, int64_t objects,
+                      int64_t crop_size, int64_t base, CropTable* out);
 
 // Name and per-step shape of an extra array.
 struct ExtraSpec {
@@ -174,6 +192,47 @@ class DatasetWriter {
 // Writes a whole dataset atomically (DatasetWriter with one part). Deterministic bytes.
 Status write_dataset(const std::filesystem::path& path, const Dataset& dataset,
                      const WriteOptions& options = {});
+
+// A dataset file opened for reading in parts (streaming): the root attributes and the small
+// per-episode / per-step tables are read and validated at open (episode, goal, level, satisfied
+// and dependency offsets, goal atoms, seeds, actions, reachable); the bulk arrays are read as row
+// ranges on demand, each range checked like the whole-file reader checks the whole array. Reading
+// ranges in ascending order decompresses every chunk once. Not thread-safe (HDF5).
+class DatasetReader {
+ public:
+  static Result<std::unique_ptr<DatasetReader>> open(const std::filesystem::path& path);
+  ~DatasetReader();
+  DatasetReader(const DatasetReader&) = delete;
+  DatasetReader& operator=(const DatasetReader&) = delete;
+
+  const DatasetInfo& info() const;
+  const DatasetSizes& sizes() const;  // crops = -1 for a format-1 image file (no crop table)
+  // The small tables in a Dataset whose bulk arrays (observation, symbolic, goal, goal_mask,
+  // focus, satisfied, dependency, extras) are empty.
+  const Dataset& tables() const;
+  bool has_crop_table() const;  // format >= 2 with image observations
+  const std::vector<int64_t>& crop_offset() const;  // (NE + 1) crop rows per episode (crop table)
+
+  // Steps [first, first + count): observations (files without a crop table), crop rows.
+  Status read_observation(int64_t first, int64_t count, std::vector<uint8_t>* out);
+  Status read_crop_index(int64_t first, int64_t count, std::vector<int32_t>* out);
+  Status read_symbolic(int64_t first, int64_t count, std::vector<uint8_t>* out);
+  // Crop rows [first, first + count) (files with a crop table): (count x crop_size).
+  Status read_crops(int64_t first, int64_t count, std::vector<uint8_t>* out);
+  // Level rows [first, first + count) of levels/goal, levels/goal_mask or levels/focus.
+  enum class LevelArray { kGoal, kGoalMask, kFocus };
+  Status read_levels(LevelArray which, int64_t first, int64_t count, std::vector<uint8_t>* out);
+  // Label rows [first, first + count), range-checked against their step's levels and E.
+  Status read_satisfied(int64_t first, int64_t count, std::vector<int32_t>* out);
+  Status read_dependency(int64_t first, int64_t count, std::vector<int32_t>* out);
+  // Every extra array, whole.
+  Status read_extras(std::vector<ExtraArray>* out);
+
+ private:
+  DatasetReader();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Reads and validates a whole file. Errors (one line, naming the file): not an HDF5 file,
 // truncated or corrupt data, a wrong format version, missing or inconsistent arrays.

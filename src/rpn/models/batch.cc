@@ -5,8 +5,11 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cstring>
+#include <unordered_map>
 
 #include "rpn/base/check.h"
+#include "rpn/base/hash.h"
 #include "rpn/base/rng.h"
 
 namespace rpn::models {
@@ -24,42 +27,19 @@ int64_t numel(const std::vector<int64_t>& shape) {
 }  // namespace
 
 Result<SampleSet> SampleSet::create(std::shared_ptr<const std::vector<data::Episode>> episodes,
-                                    int num_entities, int num_predicates) {
-  SampleSet s;
-  s.episodes_ = std::move(episodes);
-  s.num_entities_ = num_entities;
-  s.num_predicates_ = num_predicates;
+                                    int num_entities, int num_predicates,
+                                    const SampleOptions& options) {
   const int e = num_entities, p = num_predicates;
-  const size_t cells = static_cast<size_t>(e) * static_cast<size_t>(p);
-  const auto& eps = *s.episodes_;
+  const auto& eps = *episodes;
+  // Entity indices of the label rows (the store checks shapes and sizes).
+  const size_t sat_w = 3 + 2 * static_cast<size_t>(p), dep_w = 4 + 4 * static_cast<size_t>(p);
   for (size_t ei = 0; ei < eps.size(); ++ei) {
-    const auto& ep = eps[ei];
-    if (ei == 0) s.observation_shape_ = ep.observation_shape;
-    if (ep.observation_shape != s.observation_shape_) {
-      return Error{fmt::format("episode {}: observation shape ({}) differs from ({})", ei,
-                               fmt::join(ep.observation_shape, " x "),
-                               fmt::join(s.observation_shape_, " x "))};
-    }
-    const auto obs_numel = static_cast<size_t>(numel(ep.observation_shape));
-    // Every step but the last (done) one is trainable.
-    for (size_t si = 0; si + 1 < ep.steps.size(); ++si) {
-      const auto& st = ep.steps[si];
-      const auto& lab = st.labels;
-      const size_t l = static_cast<size_t>(lab.num_levels);
+    for (size_t si = 0; si + 1 < eps[ei].steps.size(); ++si) {
+      const auto& lab = eps[ei].steps[si].labels;
       auto bad = [&](std::string_view what) {
         return Error{fmt::format("episode {} step {}: {}", ei, si, what)};
       };
-      if (st.observation.size() != obs_numel) return bad("observation has the wrong size");
-      if (l < 1) return bad("no label levels");
-      if (lab.goal.size() != l * cells || lab.goal_mask.size() != l * cells ||
-          lab.focus.size() != l * cells || lab.reachable.size() != l) {
-        return bad(fmt::format("label arrays do not match L={} E={} P={}", l, e, p));
-      }
-      const size_t sat_w = 3 + 2 * static_cast<size_t>(p), dep_w = 4 + 4 * static_cast<size_t>(p);
-      if (lab.satisfied.empty() || lab.satisfied.size() % sat_w != 0) {
-        return bad("satisfied rows are missing or have the wrong width");
-      }
-      if (lab.dependency.size() % dep_w != 0) return bad("dependency rows have the wrong width");
+      if (lab.satisfied.size() % sat_w != 0 || lab.dependency.size() % dep_w != 0) continue;
       for (size_t r = 0; r < lab.satisfied.size(); r += sat_w) {
         if (lab.satisfied[r + 1] < 0 || lab.satisfied[r + 1] >= e) return bad("satisfied entity");
       }
@@ -69,27 +49,51 @@ Result<SampleSet> SampleSet::create(std::shared_ptr<const std::vector<data::Epis
           return bad("dependency entity");
         }
       }
-      s.steps_.emplace_back(static_cast<int32_t>(ei), static_cast<int32_t>(si));
     }
   }
-  if (s.steps_.empty()) return Error{"no trainable steps (every episode has only its done step)"};
-  const auto& shape = s.observation_shape_;
+  auto store = data::StepStore::from_episodes(eps, num_entities, num_predicates);
+  if (!store.ok()) return store.error();
+  return create(std::move(*store), options);
+}
+
+Result<SampleSet> SampleSet::create(std::shared_ptr<const data::StepStore> store,
+                                    const SampleOptions& options) {
+  SampleSet s;
+  s.store_ = std::move(store);
+  s.options_ = options;
+  const data::StepStore& st = *s.store_;
+  const auto& shape = st.info().observation_shape;
   if (shape.size() != 2 && !(shape.size() == 4 && shape[3] == 3)) {
     return Error{fmt::format("observation shape ({}) is neither (N x D) nor (N x H x W x 3)",
                              fmt::join(shape, " x "))};
   }
+  s.episode_samples_.push_back(0);
+  for (int64_t ep = 0; ep < st.num_episodes(); ++ep) {
+    // Every step but the last (done) one is trainable.
+    for (int64_t i = st.episode_begin(ep); i + 1 < st.episode_end(ep); ++i) {
+      if (st.num_satisfied_rows(i) < 1) {
+        return Error{fmt::format("episode {} step {}: satisfied rows are missing", ep,
+                                 i - st.episode_begin(ep))};
+      }
+      s.steps_.push_back(i);
+    }
+    s.episode_samples_.push_back(static_cast<int64_t>(s.steps_.size()));
+  }
+  if (s.steps_.empty()) return Error{"no trainable steps (every episode has only its done step)"};
   return s;
 }
 
-const data::Step& SampleSet::step(int64_t i) const {
-  const auto [e, s] = steps_[static_cast<size_t>(i)];
-  return (*episodes_)[static_cast<size_t>(e)].steps[static_cast<size_t>(s)];
+Batch SampleSet::make_batch(std::span<const int64_t> samples, uint64_t seed) const {
+  auto b = try_make_batch(samples, seed);
+  RPN_CHECK(b.ok(), "{}", b.ok() ? "" : b.error().message);
+  return std::move(*b);
 }
 
-Batch SampleSet::make_batch(std::span<const int64_t> samples, uint64_t seed) const {
+Result<Batch> SampleSet::try_make_batch(std::span<const int64_t> samples, uint64_t seed) const {
+  const data::StepStore& st = *store_;
   const int64_t b = static_cast<int64_t>(samples.size());
-  const int64_t e = num_entities_, p = num_predicates_, cells = e * p;
-  const auto& shape = observation_shape_;
+  const int64_t e = num_entities(), p = num_predicates(), cells = e * p;
+  const auto& shape = observation_shape();
   const bool images = shape.size() == 4;
   const int64_t obs = numel(shape);
   Rng rng(seed);
@@ -104,7 +108,7 @@ Batch SampleSet::make_batch(std::span<const int64_t> samples, uint64_t seed) con
   } else {
     state_shape.insert(state_shape.end(), shape.begin(), shape.end());
   }
-  out.states = torch::empty(state_shape, f32);
+  if (!images || options_.image_states) out.states = torch::empty(state_shape, f32);
   out.goal = torch::zeros({b, e, p, 3}, f32);
   out.focus = torch::zeros({b, e, p, 3}, f32);
   out.focus_classes = torch::empty({b, e, p}, i64);
@@ -121,7 +125,6 @@ Batch SampleSet::make_batch(std::span<const int64_t> samples, uint64_t seed) con
   out.dep_label = torch::zeros({b}, i64);
   out.dep_mask = torch::empty({b}, f32);
 
-  float* states = out.states.data_ptr<float>();
   float* goal = out.goal.data_ptr<float>();
   float* focus = out.focus.data_ptr<float>();
   int64_t* focus_cls = out.focus_classes.data_ptr<int64_t>();
@@ -138,66 +141,132 @@ Batch SampleSet::make_batch(std::span<const int64_t> samples, uint64_t seed) con
   int64_t* dep_lab = out.dep_label.data_ptr<int64_t>();
   float* dep_mask = out.dep_mask.data_ptr<float>();
 
-  const size_t sat_w = 3 + 2 * static_cast<size_t>(p), dep_w = 4 + 4 * static_cast<size_t>(p);
-  for (int64_t i = 0; i < b; ++i) {
-    const data::Step& st = step(samples[static_cast<size_t>(i)]);
-    const auto& lab = st.labels;
-    const int64_t l_count = lab.num_levels;
-
-    // State: raw rows as floats, or (N x H x W x 3) crops -> (N x 3 x H x W) in [0, 1].
-    float* s_out = states + i * obs;
-    const uint8_t* s_in = st.observation.data();
-    if (images) {
-      const int64_t n = shape[0], hgt = shape[1], wid = shape[2], hw = hgt * wid;
+  std::vector<uint8_t> scratch[4];
+  if (images) {
+    // Distinct crops: first by store row, then by bytes (rows of different episodes may hold
+    // equal crops); order of first appearance.
+    const int64_t n = shape[0], hgt = shape[1], wid = shape[2], hw = hgt * wid;
+    const size_t cs = static_cast<size_t>(hw * 3);
+    out.crop_index = torch::empty({b, n}, i64);
+    int64_t* cidx = out.crop_index.data_ptr<int64_t>();
+    std::unordered_map<int32_t, int64_t> by_row;
+    std::vector<int32_t> rows;  // store row of each candidate
+    for (int64_t i = 0; i < b; ++i) {
+      const auto r = st.crop_rows(step_of(samples[static_cast<size_t>(i)]));
       for (int64_t o = 0; o < n; ++o) {
-        for (int64_t px = 0; px < hw; ++px) {
-          for (int64_t c = 0; c < 3; ++c) {
-            s_out[(o * 3 + c) * hw + px] = static_cast<float>(s_in[(o * hw + px) * 3 + c]) / 255.0f;
-          }
+        auto [it, fresh] = by_row.emplace(r[static_cast<size_t>(o)], static_cast<int64_t>(rows.size()));
+        if (fresh) rows.push_back(r[static_cast<size_t>(o)]);
+        cidx[i * n + o] = it->second;
+      }
+    }
+    std::vector<uint8_t> bytes(rows.size() * cs);
+    std::vector<int64_t> remap(rows.size());
+    std::unordered_map<uint64_t, std::vector<int64_t>> by_hash;
+    int64_t distinct = 0;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      auto px = st.crop(rows[k], &scratch[0]);
+      if (!px.ok()) return px.error();
+      Hasher h;
+      h.add_bytes(*px, cs);
+      auto& same = by_hash[h.digest()];
+      int64_t u = -1;
+      for (int64_t c : same) {
+        if (std::memcmp(bytes.data() + static_cast<size_t>(c) * cs, *px, cs) == 0) u = c;
+      }
+      if (u < 0) {
+        u = distinct++;
+        std::memcpy(bytes.data() + static_cast<size_t>(u) * cs, *px, cs);
+        same.push_back(u);
+      }
+      remap[k] = u;
+    }
+    for (int64_t k = 0; k < b * n; ++k) cidx[k] = remap[static_cast<size_t>(cidx[k])];
+    // (U x H x W x 3) bytes -> (U x 3 x H x W) in [0, 1].
+    out.crops = torch::empty({distinct, 3, hgt, wid}, f32);
+    float* cp = out.crops.data_ptr<float>();
+    for (int64_t c = 0; c < distinct; ++c) {
+      const uint8_t* in = bytes.data() + static_cast<size_t>(c) * cs;
+      float* dst = cp + c * 3 * hw;
+      for (int64_t px = 0; px < hw; ++px) {
+        for (int64_t ch = 0; ch < 3; ++ch) {
+          dst[ch * hw + px] = static_cast<float>(in[px * 3 + ch]) / 255.0f;
         }
       }
-    } else {
-      for (int64_t k = 0; k < obs; ++k) s_out[k] = static_cast<float>(s_in[k]);
     }
+    if (options_.image_states) {
+      float* states = out.states.data_ptr<float>();
+      for (int64_t k = 0; k < b * n; ++k) {
+        std::memcpy(states + k * 3 * hw, cp + cidx[k] * 3 * hw, static_cast<size_t>(3 * hw) * 4);
+      }
+    }
+  } else {
+    // Raw rows as floats.
+    float* states = out.states.data_ptr<float>();
+    for (int64_t i = 0; i < b; ++i) {
+      auto s_in = st.observation(step_of(samples[static_cast<size_t>(i)]), &scratch[0]);
+      if (!s_in.ok()) return s_in.error();
+      float* s_out = states + i * obs;
+      for (int64_t k = 0; k < obs; ++k) s_out[k] = static_cast<float>((*s_in)[k]);
+    }
+  }
+
+  const size_t sat_w = 3 + 2 * static_cast<size_t>(p), dep_w = 4 + 4 * static_cast<size_t>(p);
+  const size_t part = st.level_part_bytes();
+  using data::StepStore;
+  for (int64_t i = 0; i < b; ++i) {
+    const int64_t si = step_of(samples[static_cast<size_t>(i)]);
+    const int64_t l_count = st.num_levels(si);
 
     // Level l ~ U{0..L-1}: goal, focus, preimage (level l+1), reachable.
     const int64_t l = static_cast<int64_t>(rng.below(static_cast<uint64_t>(l_count)));
-    const uint8_t* g_val = lab.goal.data() + l * cells;
-    const uint8_t* g_mask = lab.goal_mask.data() + l * cells;
-    const uint8_t* g_focus = lab.focus.data() + l * cells;
     const bool has_pre = l + 1 < l_count;
-    const uint8_t* pv = lab.goal.data() + (l + 1) * cells;
-    const uint8_t* pm = lab.goal_mask.data() + (l + 1) * cells;
-    const uint8_t* leaf_val = lab.goal.data() + (l_count - 1) * cells;
-    const uint8_t* leaf_focus = lab.focus.data() + (l_count - 1) * cells;
+    auto lv = st.level(si, static_cast<int>(l), &scratch[1]);
+    if (!lv.ok()) return lv.error();
+    auto pre = has_pre ? st.level(si, static_cast<int>(l + 1), &scratch[2]) : lv;
+    if (!pre.ok()) return pre.error();
+    auto leaf = st.level(si, static_cast<int>(l_count - 1), &scratch[3]);
+    if (!leaf.ok()) return leaf.error();
+    const uint8_t* g_val = *lv;
+    const uint8_t* g_mask = *lv + part;
+    const uint8_t* g_focus = *lv + 2 * part;
+    const uint8_t* pv = *pre;
+    const uint8_t* pm = *pre + part;
+    const uint8_t* leaf_val = *leaf;
+    const uint8_t* leaf_focus = *leaf + 2 * part;
     for (int64_t c = 0; c < cells; ++c) {
       const int64_t k = i * cells + c;
-      const uint8_t value = g_val[c] ? kTrue : kFalse;
-      goal[k * 3 + (g_mask[c] ? value : kNull)] = 1.0f;
-      const uint8_t fc = (g_mask[c] && g_focus[c]) ? value : kNull;
+      const bool mask = StepStore::bit(g_mask, c);
+      const uint8_t value = StepStore::bit(g_val, c) ? kTrue : kFalse;
+      goal[k * 3 + (mask ? value : kNull)] = 1.0f;
+      const uint8_t fc = (mask && StepStore::bit(g_focus, c)) ? value : kNull;
       focus[k * 3 + fc] = 1.0f;
       focus_cls[k] = fc;
-      pre_cls[k] = has_pre ? (pm[c] ? (pv[c] ? kTrue : kFalse) : kNull) : kFalse;
-      sub_cls[k] = leaf_focus[c] ? (leaf_val[c] ? kTrue : kFalse) : kNull;
+      pre_cls[k] = has_pre ? (StepStore::bit(pm, c) ? (StepStore::bit(pv, c) ? kTrue : kFalse) : kNull)
+                           : kFalse;
+      sub_cls[k] = StepStore::bit(leaf_focus, c)
+                       ? (StepStore::bit(leaf_val, c) ? kTrue : kFalse)
+                       : kNull;
     }
     pre_mask[i] = has_pre ? 1.0f : 0.0f;
-    reach[i] = lab.reachable[static_cast<size_t>(l)] ? 1 : 0;
+    reach[i] = st.reachable(si, static_cast<int>(l)) ? 1 : 0;
 
     // One random satisfied row, pooled over levels: [level, entity, value P, mask P, label].
-    const size_t s_rows = lab.satisfied.size() / sat_w;
-    const int32_t* sr = lab.satisfied.data() + rng.below(s_rows) * sat_w;
-    sat_ent[i] = sr[1];
-    for (int64_t k = 0; k < 2 * p; ++k) sat_sym[i * 2 * p + k] = static_cast<float>(sr[2 + k]);
-    sat_lab[i] = sr[sat_w - 1] ? 1 : 0;
+    const auto s_rows = static_cast<uint64_t>(st.num_satisfied_rows(si));
+    auto sr = st.satisfied_row(si, static_cast<int64_t>(rng.below(s_rows)), &scratch[0]);
+    if (!sr.ok()) return sr.error();
+    sat_ent[i] = (*sr)[1];
+    for (int64_t k = 0; k < 2 * p; ++k) sat_sym[i * 2 * p + k] = static_cast<float>((*sr)[2 + k]);
+    sat_lab[i] = (*sr)[sat_w - 1] ? 1 : 0;
 
     // One random dependency row: [level, e1, e2, 4P symbols, label]; none -> loss mask 0 (L3).
-    const size_t d_rows = lab.dependency.size() / dep_w;
+    const auto d_rows = static_cast<uint64_t>(st.num_dependency_rows(si));
     if (d_rows > 0) {
-      const int32_t* dr = lab.dependency.data() + rng.below(d_rows) * dep_w;
-      dep_src[i] = dr[1];
-      dep_tgt[i] = dr[2];
-      for (int64_t k = 0; k < 4 * p; ++k) dep_sym[i * 4 * p + k] = static_cast<float>(dr[3 + k]);
-      dep_lab[i] = dr[dep_w - 1] ? 1 : 0;
+      auto dr = st.dependency_row(si, static_cast<int64_t>(rng.below(d_rows)), &scratch[0]);
+      if (!dr.ok()) return dr.error();
+      dep_src[i] = (*dr)[1];
+      dep_tgt[i] = (*dr)[2];
+      for (int64_t k = 0; k < 4 * p; ++k) dep_sym[i * 4 * p + k] = static_cast<float>((*dr)[3 + k]);
+      dep_lab[i] = (*dr)[dep_w - 1] ? 1 : 0;
       dep_mask[i] = 1.0f;
     } else {
       dep_mask[i] = 0.0f;
@@ -232,10 +301,10 @@ BatchLoader::~BatchLoader() {
   for (auto& t : threads_) t.join();
 }
 
-Batch BatchLoader::build(int64_t b) const {
+Result<Batch> BatchLoader::build(int64_t b) const {
   const int64_t begin = b * batch_size_;
   const int64_t end = std::min<int64_t>(begin + batch_size_, static_cast<int64_t>(order_.size()));
-  return set_.make_batch(std::span<const int64_t>(order_.data() + begin, order_.data() + end),
+  return set_.try_make_batch(std::span<const int64_t>(order_.data() + begin, order_.data() + end),
                          derive_seed(pass_seed_, "batch", static_cast<uint64_t>(b)));
 }
 
@@ -247,7 +316,7 @@ void BatchLoader::work(int worker) {
       cv_.wait(lock, [&] { return stop_ || b < next_ + 2 * workers_; });
       if (stop_) return;
     }
-    Batch batch = build(b);
+    Result<Batch> batch = build(b);
     {
       std::lock_guard<std::mutex> lock(mu_);
       ready_[static_cast<size_t>(b)] = std::move(batch);
@@ -257,20 +326,29 @@ void BatchLoader::work(int worker) {
 }
 
 std::optional<Batch> BatchLoader::next() {
-  if (next_ >= num_batches_) return std::nullopt;
+  if (next_ >= num_batches_ || error_) return std::nullopt;
   const int64_t b = next_;
+  std::optional<Result<Batch>> out;
   if (workers_ == 0) {
-    ++next_;
-    return build(b);
+    out = build(b);
+  } else {
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait(lock, [&] { return ready_[static_cast<size_t>(b)].has_value(); });
+    out = std::move(ready_[static_cast<size_t>(b)]);
+    ready_[static_cast<size_t>(b)].reset();
   }
-  std::unique_lock<std::mutex> lock(mu_);
-  cv_.wait(lock, [&] { return ready_[static_cast<size_t>(b)].has_value(); });
-  Batch out = std::move(*ready_[static_cast<size_t>(b)]);
-  ready_[static_cast<size_t>(b)].reset();
   ++next_;
-  lock.unlock();
   cv_.notify_all();
-  return out;
+  if (!out->ok()) {
+    error_ = out->error();
+    return std::nullopt;
+  }
+  return std::move(**out);
+}
+
+Status BatchLoader::status() const {
+  if (error_) return *error_;
+  return ok_status();
 }
 
 }  // namespace rpn::models

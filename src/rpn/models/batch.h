@@ -24,6 +24,7 @@
 
 #include "rpn/base/result.h"
 #include "rpn/data/records.h"
+#include "rpn/data/step_store.h"
 
 namespace rpn::models {
 
@@ -56,29 +57,49 @@ struct Batch {
   }
 };
 
-// The trainable steps of a list of episodes, checked once against (E, P, observation shape).
+// Image batches: each distinct crop once (`crops` + `crop_index`); `states` only on request.
+struct SampleOptions {
+  // Also fill `states` for image data (B x N x 3 x H x W). Off by default: consumers encode the
+  // distinct crops once (docs/decisions.md D-11).
+  bool image_states = false;
+};
+
+// The trainable steps of a step store (every step but each episode's last, done one), in store
+// order, checked once against (E, P, observation shape).
 class SampleSet {
  public:
   // Errors (one line): episodes whose observation shape differs from the first, label arrays of
   // the wrong size, entity indices outside [0, E), no trainable step.
   static Result<SampleSet> create(std::shared_ptr<const std::vector<data::Episode>> episodes,
-                                  int num_entities, int num_predicates);
+                                  int num_entities, int num_predicates,
+                                  const SampleOptions& options = {});
+  // A store (a dataset file or records). Errors: a trainable step without satisfied rows, an
+  // observation shape that is neither (N x D) nor (N x H x W x 3), no trainable step.
+  static Result<SampleSet> create(std::shared_ptr<const data::StepStore> store,
+                                  const SampleOptions& options = {});
 
   int64_t size() const { return static_cast<int64_t>(steps_.size()); }
-  const std::vector<int64_t>& observation_shape() const { return observation_shape_; }
-  int num_entities() const { return num_entities_; }
-  int num_predicates() const { return num_predicates_; }
-  const data::Step& step(int64_t i) const;
-  const std::vector<data::Episode>& episodes() const { return *episodes_; }
+  const std::vector<int64_t>& observation_shape() const { return store_->info().observation_shape; }
+  int num_entities() const { return store_->info().num_entities; }
+  int num_predicates() const { return store_->info().num_predicates; }
+  const data::StepStore& store() const { return *store_; }
+  // The store step of sample i.
+  int64_t step_of(int64_t i) const { return steps_[static_cast<size_t>(i)]; }
+  // Samples of episode e are [episode_samples()[e], episode_samples()[e + 1]) (consecutive steps).
+  const std::vector<int64_t>& episode_samples() const { return episode_samples_; }
 
-  // Builds the batch of `samples` (indices into this set) with the given seed.
+  // Builds the batch of `samples` (indices into this set) with the given seed. Image batches
+  // carry each distinct crop once, in order of first appearance (sample-major, object-minor),
+  // deduplicated by bytes. Errors only when a file-backed store cannot be read.
+  Result<Batch> try_make_batch(std::span<const int64_t> samples, uint64_t seed) const;
+  // The same; a read error is fatal (in-memory stores never fail).
   Batch make_batch(std::span<const int64_t> samples, uint64_t seed) const;
 
  private:
-  std::shared_ptr<const std::vector<data::Episode>> episodes_;
-  std::vector<std::pair<int32_t, int32_t>> steps_;  // (episode, step) of every trainable step
-  std::vector<int64_t> observation_shape_;
-  int num_entities_ = 0, num_predicates_ = 0;
+  std::shared_ptr<const data::StepStore> store_;
+  std::vector<int64_t> steps_;            // store step of every trainable step
+  std::vector<int64_t> episode_samples_;  // (NE + 1)
+  SampleOptions options_;
 };
 
 // Builds the batches of one pass over `order` in worker threads, handing them out in order.
@@ -93,11 +114,12 @@ class BatchLoader {
   BatchLoader& operator=(const BatchLoader&) = delete;
 
   int64_t num_batches() const { return num_batches_; }
-  // The next batch in order, or nullopt after the last.
+  // The next batch in order, or nullopt after the last or after a read error (then status()).
   std::optional<Batch> next();
+  Status status() const;
 
  private:
-  Batch build(int64_t b) const;
+  Result<Batch> build(int64_t b) const;
   void work(int worker);
 
   const SampleSet& set_;
@@ -110,7 +132,8 @@ class BatchLoader {
 
   std::mutex mu_;
   std::condition_variable cv_;
-  std::vector<std::optional<Batch>> ready_;  // indexed by batch
+  std::vector<std::optional<Result<Batch>>> ready_;  // indexed by batch
+  std::optional<Error> error_;
   bool stop_ = false;
   std::vector<std::thread> threads_;
 };

@@ -21,6 +21,7 @@
 #include "rpn/planning/learned/learned_planners.h"
 #include "rpn/reproduce/paper.h"
 #include "rpn/reproduce/tables.h"
+#include "rpn/train/train_data.h"
 #include "rpn/train/trainer.h"
 
 namespace rpn::reproduce {
@@ -67,11 +68,6 @@ fs::path pending_of(const fs::path& output) {
   return fs::path(output.string() + ".stage.pending.json");
 }
 
-struct LoadedData {
-  std::shared_ptr<const std::vector<data::Episode>> episodes;
-  data::DatasetInfo info;
-};
-
 class Pipeline {
  public:
   Pipeline(const envs::TaskRegistry& registry, const ReproduceOptions& options, PaperGrid paper)
@@ -99,7 +95,6 @@ class Pipeline {
   std::optional<json> finished_record(const fs::path& output, const json& config) const;
 
   Result<json> data_stage(const DomainPlan& d, bool validation);
-  Result<LoadedData> load(const fs::path& path);
   Result<json> train_stage(const DomainPlan& d, const std::string& kind);
   Result<json> eval_stage(const GridColumn& col, const std::string& planner);
 
@@ -109,7 +104,6 @@ class Pipeline {
   ReproduceResult result_;
   int stage_index_ = 0;
   int total_stages_ = 0;
-  std::map<std::string, LoadedData> loaded_;  // dataset path -> episodes (train stages)
   std::map<std::string, json> data_info_;     // "doorkey-train" -> record info + sha
   std::map<std::string, json> model_info_;    // "doorkey-rpn" -> record info + sha
   std::map<std::string, json> eval_files_;    // "doorkey-d6 rpn" -> results JSON
@@ -241,19 +235,6 @@ Result<json> Pipeline::data_stage(const DomainPlan& d, bool validation) {
   return info;
 }
 
-Result<LoadedData> Pipeline::load(const fs::path& path) {
-  const std::string k = path.string();
-  if (auto it = loaded_.find(k); it != loaded_.end()) return it->second;
-  auto ds = data::read_dataset(path);
-  if (!ds.ok()) return ds.error();
-  auto episodes = std::make_shared<std::vector<data::Episode>>();
-  episodes->reserve(static_cast<size_t>(ds->num_episodes()));
-  for (int64_t e = 0; e < ds->num_episodes(); ++e) episodes->push_back(ds->episode(e));
-  LoadedData l{std::move(episodes), ds->info};
-  loaded_[k] = l;
-  return l;
-}
-
 // ---- train ---------------------------------------------------------------------------------
 
 Result<json> Pipeline::train_stage(const DomainPlan& d, const std::string& kind_name) {
@@ -284,20 +265,9 @@ Result<json> Pipeline::train_stage(const DomainPlan& d, const std::string& kind_
   auto info = stage(
       fmt::format("train {} {}", d.name, kind_name), best, {best, metrics}, config,
       [&]() -> Result<json> {
-        auto train_data = load(o_.out / tr["path"].get<std::string>());
-        if (!train_data.ok()) return train_data.error();
-        auto val_data = load(o_.out / va["path"].get<std::string>());
-        if (!val_data.ok()) return val_data.error();
-        train::TrainInputs in;
-        in.train = train_data->episodes;
-        in.val = val_data->episodes;
-        in.domain = train_data->info.domain;
-        in.task = train_data->info.task;
-        in.num_objects = train_data->info.num_objects;
-        in.num_entities = train_data->info.num_entities;
-        in.num_predicates = train_data->info.num_predicates;
-        in.train_sha256 = tr["sha256"].get<std::string>();
-        in.val_sha256 = va["sha256"].get<std::string>();
+        auto in = train::open_train_inputs(o_.out / tr["path"].get<std::string>(),
+                                           o_.out / va["path"].get<std::string>());
+        if (!in.ok()) return in.error();
         // An interrupted run with this config resumes; anything else in `dir` is replaced.
         bool resumable = false;
         if (fs::exists(dir) && !o_.force) {
@@ -313,7 +283,7 @@ Result<json> Pipeline::train_stage(const DomainPlan& d, const std::string& kind_
         Result<train::TrainReport> report = Error{""};
         if (resumable) {
           t.resume = true;
-          report = train::train_model(t, in);
+          report = train::train_model(t, *in);
           if (!report.ok())
             log(fmt::format("{}   resume failed ({}); retraining", tag(), report.error().message));
         }
@@ -321,7 +291,7 @@ Result<json> Pipeline::train_stage(const DomainPlan& d, const std::string& kind_
           t.resume = false;
           t.force = fs::exists(dir);
           RPN_RETURN_IF_ERROR(t.validate());
-          report = train::train_model(t, in);
+          report = train::train_model(t, *in);
         }
         if (!report.ok()) return report.error();
         return json{{"epochs_done", report->epochs_done},
@@ -459,7 +429,6 @@ Result<ReproduceResult> Pipeline::run() {
       if (!r.ok()) return r.error();
     }
   }
-  loaded_.clear();  // free the episodes before evaluating
   for (const auto& col : columns) {
     for (const auto& p : planners) {
       auto r = eval_stage(col, p);

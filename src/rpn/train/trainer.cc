@@ -4,6 +4,7 @@
 #include <malloc.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <regex>
@@ -44,14 +45,33 @@ Status TrainOptions::validate() const {
 }
 
 nlohmann::json TrainOptions::to_json() const {
-  return {{"model", models::model_kind_name(kind)},
-          {"epochs", epochs},
-          {"seed", seed},
-          {"batch_size", batch_size},
-          {"lr", lr},
-          {"workers", workers},
-          {"threads", threads},
-          {"hidden", hidden}};
+  nlohmann::json j = {{"model", models::model_kind_name(kind)},
+                      {"epochs", epochs},
+                      {"seed", seed},
+                      {"batch_size", batch_size},
+                      {"lr", lr},
+                      {"workers", workers},
+                      {"threads", threads},
+                      {"hidden", hidden}};
+  // Absent = auto, so the configs of earlier runs (and reproduce stages) stay valid.
+  if (sampler != Sampler::kAuto) j["sampler"] = sampler_name(sampler);
+  return j;
+}
+
+std::string_view sampler_name(Sampler s) {
+  switch (s) {
+    case Sampler::kAuto: return "auto";
+    case Sampler::kIid: return "iid";
+    case Sampler::kRuns: return "runs";
+  }
+  return "auto";
+}
+
+Result<Sampler> parse_sampler(std::string_view name) {
+  for (Sampler s : {Sampler::kAuto, Sampler::kIid, Sampler::kRuns}) {
+    if (name == sampler_name(s)) return s;
+  }
+  return Error{fmt::format("--sampler '{}': expected auto, iid or runs", name)};
 }
 
 namespace {
@@ -93,6 +113,30 @@ Result<std::vector<EpochLog>> read_metrics(const fs::path& path, int last_epoch)
   return logs;
 }
 
+// The training order of one epoch (docs/decisions.md D-13).
+std::vector<int64_t> epoch_order(const models::SampleSet& set, Sampler sampler, uint64_t seed,
+                                 int epoch) {
+  Rng rng(derive_seed(seed, "epoch", static_cast<uint64_t>(epoch)));
+  std::vector<int64_t> order;
+  order.reserve(static_cast<size_t>(set.size()));
+  if (sampler == Sampler::kIid) {
+    for (int v : rng.permutation(static_cast<int>(set.size()))) order.push_back(v);
+    return order;
+  }
+  // Runs of kRunLength consecutive samples of one episode (the last run of an episode shorter).
+  std::vector<int64_t> starts;
+  const auto& es = set.episode_samples();
+  for (size_t e = 0; e + 1 < es.size(); ++e) {
+    for (int64_t a = es[e]; a < es[e + 1]; a += kRunLength) starts.push_back(a);
+  }
+  for (int r : rng.permutation(static_cast<int>(starts.size()))) {
+    const int64_t a = starts[static_cast<size_t>(r)];
+    const int64_t end = *std::upper_bound(es.begin(), es.end(), a);
+    for (int64_t i = a; i < std::min<int64_t>(a + kRunLength, end); ++i) order.push_back(i);
+  }
+  return order;
+}
+
 struct PassResult {
   Metrics metrics;
   int64_t steps = 0;
@@ -110,18 +154,31 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
   RPN_RETURN_IF_ERROR(options.validate());
   tune_allocator_for_training();
   torch::set_num_threads(options.threads);
-  if (!inputs.train || inputs.train->empty()) return Error{"training data: no episodes"};
-  if (!inputs.val || inputs.val->empty()) return Error{"validation data: no episodes"};
+  if (!inputs.train || inputs.train->num_episodes() == 0) {
+    return Error{"training data: no episodes"};
+  }
+  if (!inputs.val || inputs.val->num_episodes() == 0) return Error{"validation data: no episodes"};
+  for (const auto* s : {inputs.train.get(), inputs.val.get()}) {
+    if (s->info().num_entities != inputs.num_entities ||
+        s->info().num_predicates != inputs.num_predicates) {
+      return Error{fmt::format("{} data: E/P differ from the inputs' domain sizes",
+                               s == inputs.train.get() ? "training" : "validation")};
+    }
+  }
 
-  // Samples of both files, checked against the domain sizes.
-  auto train_set =
-      models::SampleSet::create(inputs.train, inputs.num_entities, inputs.num_predicates);
+  // Samples of both files. Until PlannerNet::encode consumes the crop table (branch train-fast),
+  // image batches also carry dense states.
+  const models::SampleOptions sample_options{.image_states = true};
+  auto train_set = models::SampleSet::create(inputs.train, sample_options);
   if (!train_set.ok()) return Error{"training data: " + train_set.error().message};
-  auto val_set = models::SampleSet::create(inputs.val, inputs.num_entities, inputs.num_predicates);
+  auto val_set = models::SampleSet::create(inputs.val, sample_options);
   if (!val_set.ok()) return Error{"validation data: " + val_set.error().message};
   if (val_set->observation_shape() != train_set->observation_shape()) {
     return Error{"validation data: its observation shape differs from the training data's"};
   }
+  const Sampler sampler = options.sampler != Sampler::kAuto ? options.sampler
+                          : inputs.train->images()          ? Sampler::kRuns
+                                                            : Sampler::kIid;
 
   // The model config: defaults for the kind and sizes, optional hidden widths.
   auto config = models::default_model_config(options.kind, inputs.domain, inputs.task,
@@ -158,6 +215,9 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
         t.value("batch_size", 0) != options.batch_size || t.value("lr", 0.0) != options.lr) {
       return Error{
           fmt::format("--resume: {} used another seed, batch size or learning rate", dir.string())};
+    }
+    if (t.value("sampler", std::string("auto")) != sampler_name(options.sampler)) {
+      return Error{fmt::format("--resume: {} used another sampler", dir.string())};
     }
     if (!loaded->optimizer.has_value()) {
       return Error{fmt::format("--resume: epoch_{}.pt has no optimizer state", start_epoch)};
@@ -217,9 +277,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
     // Train: a fresh permutation per epoch; batch b seeded by (seed, epoch, b).
     PassResult tr;
     {
-      Rng perm_rng(derive_seed(options.seed, "epoch", static_cast<uint64_t>(epoch)));
-      const auto perm = perm_rng.permutation(static_cast<int>(train_set->size()));
-      std::vector<int64_t> order(perm.begin(), perm.end());
+      std::vector<int64_t> order = epoch_order(*train_set, sampler, options.seed, epoch);
       net->train();
       const Stopwatch wall;
       const double cpu0 = process_cpu_seconds();
@@ -238,6 +296,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
         ++tr.steps;
         progress.advance();
       }
+      RPN_RETURN_IF_ERROR(loader.status());
       progress.finish();
       tr.seconds = wall.seconds();
       tr.cpu_seconds = process_cpu_seconds() - cpu0;
@@ -256,6 +315,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
         va.metrics.add(out, *batch, compute_losses(out, *batch));
         ++va.steps;
       }
+      RPN_RETURN_IF_ERROR(loader.status());
       va.seconds = wall.seconds();
     }
     report.steps += tr.steps;

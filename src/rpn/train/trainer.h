@@ -8,7 +8,7 @@
 //
 //   auto opts = TrainOptions{.kind = ModelKind::kRpn, .out = "runs/x", .epochs = 8};
 //   RPN_RETURN_IF_ERROR(opts.validate());
-//   auto report = train_model(opts, inputs);   // inputs: episodes + domain sizes + hashes
+//   auto report = train_model(opts, inputs);   // inputs: open_train_inputs (train_data.h)
 
 #include <cstdint>
 #include <filesystem>
@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "rpn/base/result.h"
-#include "rpn/data/records.h"
+#include "rpn/data/step_store.h"
 #include "rpn/models/model_config.h"
 
 namespace rpn::train {
@@ -26,6 +26,17 @@ namespace rpn::train {
 // Default epoch count (docs/decisions.md T-5).
 inline constexpr int kDefaultEpochs = 10;
 
+// How an epoch's training order is drawn (docs/decisions.md D-13).
+// * kIid: a uniform permutation of all trainable steps (the grid's default; its results are
+//   unchanged by the run sampler's introduction).
+// * kRuns: each episode's trainable steps cut into runs of kRunLength consecutive steps, the runs
+//   permuted: a batch of 128 holds 16 runs, whose object crops repeat from step to step, so the
+//   image encoder sees each distinct crop once (the default for image data).
+// * kAuto: kRuns for image observations, else kIid.
+enum class Sampler { kAuto, kIid, kRuns };
+inline constexpr int kRunLength = 8;
+std::string_view sampler_name(Sampler s);
+Result<Sampler> parse_sampler(std::string_view name);  // "auto", "iid", "runs"
 struct TrainOptions {
   models::ModelKind kind = models::ModelKind::kRpn;
   std::filesystem::path out;    // run directory
@@ -40,15 +51,17 @@ struct TrainOptions {
   int stop_after = 0;           // > 0: stop after this many epochs in this call (tests, resume)
   std::vector<int> hidden;      // override the default hidden widths (empty = default)
   bool quiet = false;           // no progress bar
+  Sampler sampler = Sampler::kAuto;  // training order (validation is always in file order)
 
   // One line naming the bad field.
   Status validate() const;
   nlohmann::json to_json() const;
 };
 
-// What the trainer reads: episodes plus the domain sizes and provenance of the files.
+// What the trainer reads: two step stores (streamed from files: open_train_inputs in
+// train_data.h; or records: data::StepStore::from_episodes) plus the domain sizes and provenance.
 struct TrainInputs {
-  std::shared_ptr<const std::vector<data::Episode>> train, val;
+  std::shared_ptr<const data::StepStore> train, val;
   std::string domain;  // "doorkey"
   std::string task;    // "doorkey-d2"
   int num_objects = 0, num_entities = 0, num_predicates = 0;
