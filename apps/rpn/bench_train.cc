@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <sys/resource.h>
+
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -14,6 +16,7 @@
 #include "rpn/base/timer.h"
 #include "rpn/data/recorder.h"
 #include "rpn/models/batch.h"
+#include "rpn/models/crop_table.h"
 #include "rpn/models/modules.h"
 #include "rpn/train/flat_adam.h"
 #include "rpn/train/losses.h"
@@ -24,10 +27,12 @@ namespace rpn::cli {
 int bench_train(const Context& ctx) {
   FlagParser parser("bench train", "[--task doorkey-d2] [--demos 200] [--steps 300] [options]",
                     "Generate demonstrations in memory, then time training steps per model kind.\n"
-                    "Prints steps per CPU-second (process CPU, all threads) and per wall second.");
+                    "Prints steps and samples per CPU-second (process CPU, all threads), steps per\n"
+                    "wall second, the crops per distinct crop of image batches and the peak RSS.");
   parser.value("task", "task to generate", "doorkey-d2")
       .value("demos", "demonstrations", "200")
-      .value("steps", "timed steps per model (after 20 warm-up steps)", "300")
+      .value("steps", "timed steps per model", "300")
+      .value("warmup", "untimed steps per model before the timed ones", "20")
       .value("batch", "batch size", "128")
       .value("models", "comma-separated kinds", "rpn,ss-only,rp-only,e2e")
       .value("threads", "torch intra-op threads", "1")
@@ -38,11 +43,12 @@ int bench_train(const Context& ctx) {
   if (!flags) return exit_code;
   auto demos = flags->get_int("demos", 1, 1000000);
   auto steps = flags->get_int("steps", 1, 1000000);
+  auto warmup = flags->get_int("warmup", 0, 1000000);
   auto batch = flags->get_int("batch", 1, 65536);
   auto threads = flags->get_int("threads", 1, 64);
   auto workers = flags->get_int("workers", 0, 64);
   auto seed = flags->get_int("seed", 0, INT64_MAX);
-  for (const auto* r : {&demos, &steps, &batch, &threads, &workers, &seed}) {
+  for (const auto* r : {&demos, &steps, &warmup, &batch, &threads, &workers, &seed}) {
     if (!r->ok()) return report_error("bench train", r->error());
   }
   std::vector<models::ModelKind> kinds;
@@ -58,7 +64,9 @@ int bench_train(const Context& ctx) {
   auto env = ctx.tasks.make(*flags->get("task"));
   if (!env.ok()) return report_error("bench train", env.error());
   torch::set_num_threads(static_cast<int>(*threads));
-  train::tune_allocator_for_training();
+  if (!train::tune_allocator_for_training()) {
+    std::fprintf(stderr, "bench train: warning: glibc refused an allocator setting\n");
+  }
 
   // Dataset in memory.
   auto episodes = std::make_shared<std::vector<data::Episode>>();
@@ -78,7 +86,8 @@ int bench_train(const Context& ctx) {
       (*env)->task().name.c_str(), static_cast<long long>(*demos),
       static_cast<long long>(set->size()), gen_wall.seconds(), static_cast<long long>(*batch),
       static_cast<long long>(*threads), static_cast<long long>(*workers));
-  std::printf("%-8s %12s %12s %10s %10s\n", "model", "steps/CPU-s", "steps/s", "ms/step", "params");
+  std::printf("%-8s %12s %14s %10s %10s %7s %10s %9s\n", "model", "steps/CPU-s", "samples/CPU-s",
+              "steps/s", "ms/step", "sharing", "params", "RSS MiB");
 
   for (auto kind : kinds) {
     torch::manual_seed(derive_seed(static_cast<uint64_t>(*seed), "init", 0));
@@ -91,7 +100,7 @@ int bench_train(const Context& ctx) {
     int64_t params = 0;
     for (const auto& p : net->parameters()) params += p.numel();
 
-    const int64_t warm = 20, timed = *steps;
+    const int64_t warm = *warmup, timed = *steps;
     const int64_t needed = (warm + timed) * *batch;
     std::vector<int64_t> order;
     Rng rng(derive_seed(static_cast<uint64_t>(*seed), "bench-order", 0));
@@ -105,12 +114,22 @@ int bench_train(const Context& ctx) {
     double cpu0 = 0;
     Stopwatch wall;
     train::Metrics metrics;
+    int64_t crops = 0, distinct = 0, samples = 0;
     for (int64_t s = 0; s < warm + timed; ++s) {
       if (s == warm) {
         cpu0 = process_cpu_seconds();
         wall.reset();
       }
       auto b = loader.next();
+      // Image batches built without a crop table get one here (docs/decisions.md TF-1).
+      if (b->states.defined() && b->states.dim() == 5) b = models::with_crop_table(*b);
+      if (s >= warm) {
+        samples += b->size();
+        if (b->crop_index.defined()) {
+          crops += b->crop_index.numel();
+          distinct += b->crops.size(0);
+        }
+      }
       auto out = net->forward(*b);
       auto losses = train::compute_losses(out, *b);
       opt.zero_grad();
@@ -119,9 +138,14 @@ int bench_train(const Context& ctx) {
       metrics.add(out, *b, losses);
     }
     const double cpu = process_cpu_seconds() - cpu0, secs = wall.seconds();
-    std::printf("%-8s %12.1f %12.1f %10.3f %10lld\n",
-                std::string(models::model_kind_name(kind)).c_str(), timed / cpu, timed / secs,
-                1e3 * secs / timed, static_cast<long long>(params));
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const std::string sharing =
+        distinct > 0 ? fmt::format("{:.2f}", static_cast<double>(crops) / distinct) : "-";
+    std::printf("%-8s %12.2f %14.1f %10.2f %10.1f %7s %10lld %9.0f\n",
+                std::string(models::model_kind_name(kind)).c_str(), timed / cpu, samples / cpu,
+                timed / secs, 1e3 * secs / timed, sharing.c_str(), static_cast<long long>(params),
+                usage.ru_maxrss / 1024.0);
   }
   return kExitOk;
 }

@@ -60,7 +60,11 @@ torch::Tensor ImageEncoderImpl::forward(const torch::Tensor& images) {
   RPN_CHECK(
       images.dim() == 4 && images.size(1) == 3 && images.size(2) == 24 && images.size(3) == 24,
       "image encoder input {} must be (M x 3 x 24 x 24)", dims(images));
-  auto h = torch::relu(torch::max_pool2d(conv1_->forward(images), 2, 2));  // (M x 64 x 12 x 12)
+  // Channels-last activations let oneDNN's convolutions skip the layout reorders of every call
+  // (docs/decisions.md TF-3); the weights stay contiguous (FlatAdam views them) and the values
+  // are the same up to float rounding.
+  const auto x = images.contiguous(torch::MemoryFormat::ChannelsLast);
+  auto h = torch::relu(torch::max_pool2d(conv1_->forward(x), 2, 2));  // (M x 64 x 12 x 12)
   h = torch::relu(torch::max_pool2d(conv2_->forward(h), 2, 2));            // (M x 128 x 6 x 6)
   h = torch::relu(torch::max_pool2d(conv3_->forward(h), 2, 2));            // (M x 32 x 3 x 3)
   return torch::relu(fc_->forward(h.flatten(1)));                          // (M x out)
@@ -247,6 +251,34 @@ Features PlannerNetImpl::encode(const torch::Tensor& states) {
   return f;
 }
 
+Features PlannerNetImpl::encode_crops(const torch::Tensor& crops, const torch::Tensor& crop_index) {
+  const int n = config_.num_objects;
+  RPN_CHECK(config_.observation_kind() == ObservationKind::kImages,
+            "encode: a crop table needs an image model, not one on raw (N x D) states");
+  RPN_CHECK(crops.dim() == 4 && crops.size(1) == 3 && crops.size(2) == 24 && crops.size(3) == 24,
+            "encode: crops {} must be (U x 3 x 24 x 24)", dims(crops));
+  RPN_CHECK(crop_index.dim() == 2 && crop_index.size(1) == n &&
+                crop_index.scalar_type() == torch::kInt64,
+            "encode: crop_index {} must be (B x N) int64 with N={}", dims(crop_index), n);
+  const int64_t b = crop_index.size(0), u = crops.size(0);
+  if (crop_index.numel() > 0) {
+    const auto [lo, hi] = torch::aminmax(crop_index);
+    RPN_CHECK(lo.item<int64_t>() >= 0 && hi.item<int64_t>() < u,
+              "encode: crop_index values [{}, {}] outside [0, U={})", lo.item<int64_t>(),
+              hi.item<int64_t>(), u);
+  }
+  Features f;
+  auto embeddings = encoder_->forward(crops);  // (U x out)
+  f.objects = embeddings.index_select(0, crop_index.reshape({-1})).view({b, n, -1});  // (B x N x out)
+  f.entities = entity_features(f.objects, config_.num_entities);  // (B x E x F)
+  return f;
+}
+
+Features PlannerNetImpl::encode(const Batch& batch) {
+  if (batch.crop_index.defined()) return encode_crops(batch.crops, batch.crop_index);
+  return encode(batch.states);
+}
+
 torch::Tensor PlannerNetImpl::preimage(const Features& f, const torch::Tensor& focus) {
   RPN_CHECK(has_preimage(), "the {} model has no preimage head", model_kind_name(config_.kind));
   return preimage_->forward(f.objects, focus);
@@ -282,7 +314,7 @@ torch::Tensor PlannerNetImpl::dependency(const Features& f, const torch::Tensor&
 }
 
 Outputs PlannerNetImpl::forward(const Batch& batch) {
-  Features f = encode(batch.states);
+  Features f = encode(batch);
   Outputs out;
   switch (config_.kind) {
     case ModelKind::kRpn:

@@ -152,6 +152,13 @@ class PlannerNetImpl : public torch::nn::Module {
 
   // states: raw (B x N x D) floats, or images (B x N x 3 x 24 x 24) in [0,1].
   Features encode(const torch::Tensor& states);
+  // Image models only: the image encoder runs once on the U distinct crops (U x 3 x 24 x 24)
+  // and object n of sample b takes the embedding of crops[crop_index[b][n]], crop_index (B x N)
+  // int64 in [0, U). Equal to encode() on the expanded states; the gather's backward sums the
+  // gradients of every use of a crop (docs/decisions.md TF-1).
+  Features encode_crops(const torch::Tensor& crops, const torch::Tensor& crop_index);
+  // encode_crops() when the batch carries a crop table (crop_index defined), else encode().
+  Features encode(const Batch& batch);
 
   // Heads; each checks its shapes. Calling a head the kind does not have is an invariant error.
   torch::Tensor preimage(const Features& f, const torch::Tensor& focus);   // (B x E x P x 3)

@@ -101,9 +101,14 @@ struct PassResult {
 
 }  // namespace
 
-void tune_allocator_for_training() {
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+bool tune_allocator_for_training() {
+  // Any mmap threshold leaves the blocks above it (a kitchen batch's conv1 activation is ~340 MiB)
+  // to be mmapped and faulted in afresh every step; M_MMAP_MAX = 0 serves every block from the
+  // heap and the trim threshold keeps freed ones mapped (docs/decisions.md TF-2).
+  const bool no_mmap = mallopt(M_MMAP_MAX, 0) == 1;
+  const bool no_trim = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
+  const bool top_pad = mallopt(M_TOP_PAD, 64 << 20) == 1;
+  return no_mmap && no_trim && top_pad;
 }
 
 Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& inputs) {

@@ -72,10 +72,11 @@ struct TrainReport {
 
 Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& inputs);
 
-// Keeps freed tensor buffers in the heap instead of returning them to the OS (glibc mmap and trim
-// thresholds 256 / 512 MiB): every training step allocates and frees the same few MiB, and
-// re-faulting fresh pages cost ~30 % of a grid step (docs/decisions.md T-8). Process-wide;
-// called by train_model and `rpn bench train`.
-void tune_allocator_for_training();
+// Keeps freed tensor buffers in the heap instead of returning them to the OS (glibc: no mmap'd
+// blocks, trim threshold 1 GiB): every training step allocates and frees the same buffers (a
+// few MiB on the grid, hundreds on kitchen images), and re-faulting fresh pages cost ~30 % of a
+// grid step (docs/decisions.md T-8, TF-2). Process-wide; called by train_model and `rpn bench
+// train`. Returns whether glibc accepted every setting.
+bool tune_allocator_for_training();
 
 }  // namespace rpn::train

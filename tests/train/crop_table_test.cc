@@ -1,0 +1,129 @@
+// The crop table (docs/decisions.md TF-1): a batch carrying each distinct crop once gives the same
+// losses and the same gradients as the expanded batch, for every model kind and head.
+
+#include "rpn/models/crop_table.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "models/synthetic.h"
+#include "rpn/base/check.h"
+#include "rpn/models/modules.h"
+#include "rpn/train/losses.h"
+
+namespace rpn::models {
+namespace {
+
+// An image batch with repeated crops: samples 0 and 2 twice, and in every sample object 1 shows
+// object 0's crop.
+Batch image_batch_with_repeats(const SampleSet& set) {
+  const std::vector<int64_t> idx = {0, 1, 0, 2, 3, 2, 5, 7};
+  Batch batch = set.make_batch(idx, 11);
+  batch.states.select(1, 1).copy_(batch.states.select(1, 0));
+  return batch;
+}
+
+struct Pass {
+  std::vector<std::pair<std::string, double>> losses;
+  std::vector<std::pair<std::string, torch::Tensor>> grads;
+};
+
+Pass run(PlannerNet& net, const Batch& batch) {
+  for (auto& p : net->parameters()) p.mutable_grad() = torch::Tensor();
+  auto out = net->forward(batch);
+  auto losses = train::compute_losses(out, batch);
+  losses.total.backward();
+  Pass pass;
+  for (const auto& t : losses.terms) pass.losses.emplace_back(t.head, t.loss.item<double>());
+  for (const auto& p : net->named_parameters()) {
+    pass.grads.emplace_back(p.key(), p.value().grad().defined() ? p.value().grad().clone()
+                                                                : torch::Tensor());
+  }
+  return pass;
+}
+
+TEST(CropTable, GathersTheSameCrops) {
+  testing::SyntheticSpec spec;
+  spec.images = true;
+  spec.pairs = true;
+  auto set = SampleSet::create(testing::shared_episodes(spec), testing::synthetic_entities(spec),
+                               spec.predicates);
+  ASSERT_TRUE(set.ok()) << set.error().message;
+  const Batch plain = image_batch_with_repeats(*set);
+  const Batch dedup = with_crop_table(plain);
+  EXPECT_FALSE(dedup.states.defined());
+  EXPECT_EQ(dedup.size(), plain.size());
+  const int64_t b = plain.states.size(0), n = plain.states.size(1);
+  ASSERT_EQ(dedup.crop_index.sizes(), (std::vector<int64_t>{b, n}));
+  // 8 samples of 6 distinct steps, objects 0 and 1 equal: 6 * (N - 1) distinct crops.
+  EXPECT_EQ(dedup.crops.size(0), 6 * (n - 1));
+  auto expanded = dedup.crops.index_select(0, dedup.crop_index.reshape({-1}));
+  EXPECT_TRUE(expanded.equal(plain.states.reshape({b * n, 3, 24, 24})));
+}
+
+TEST(CropTable, SameLossesAndGradientsAsTheExpandedBatch) {
+  testing::SyntheticSpec spec;
+  spec.images = true;
+  spec.pairs = true;
+  auto set = SampleSet::create(testing::shared_episodes(spec), testing::synthetic_entities(spec),
+                               spec.predicates);
+  ASSERT_TRUE(set.ok()) << set.error().message;
+  const Batch plain = image_batch_with_repeats(*set);
+  const Batch dedup = with_crop_table(plain);
+  ASSERT_LT(dedup.crops.size(0), plain.states.size(0) * plain.states.size(1));
+  for (ModelKind k : {ModelKind::kRpn, ModelKind::kSsOnly, ModelKind::kRpOnly, ModelKind::kE2e}) {
+    SCOPED_TRACE(std::string(model_kind_name(k)));
+    torch::manual_seed(3);
+    PlannerNet net(default_model_config(k, "synthetic", "synthetic", spec.num_objects,
+                                        testing::synthetic_entities(spec), spec.predicates,
+                                        set->observation_shape()));
+    const Pass a = run(net, plain), c = run(net, dedup);
+    ASSERT_EQ(a.losses.size(), c.losses.size());
+    for (size_t i = 0; i < a.losses.size(); ++i) {
+      EXPECT_EQ(a.losses[i].first, c.losses[i].first);
+      EXPECT_NEAR(a.losses[i].second, c.losses[i].second, 1e-5 * std::abs(a.losses[i].second))
+          << a.losses[i].first;
+    }
+    ASSERT_EQ(a.grads.size(), c.grads.size());
+    int encoder_grads = 0;
+    for (size_t i = 0; i < a.grads.size(); ++i) {
+      const auto& [name, ga] = a.grads[i];
+      const auto& gc = c.grads[i].second;
+      ASSERT_EQ(ga.defined(), gc.defined()) << name;
+      if (!ga.defined()) continue;
+      const double scale = ga.abs().max().item<double>();
+      const double diff = (ga - gc).abs().max().item<double>();
+      EXPECT_LE(diff, 1e-5 * scale) << name << " max |grad| " << scale;
+      if (name.rfind("encoder.", 0) == 0) {
+        EXPECT_GT(scale, 0) << name;
+        ++encoder_grads;
+      }
+    }
+    EXPECT_EQ(encoder_grads, 8);  // conv1-3 and fc, weight and bias
+  }
+}
+
+TEST(CropTable, EncodeChecksTheTable) {
+  testing::SyntheticSpec spec;
+  spec.images = true;
+  spec.pairs = true;
+  torch::manual_seed(0);
+  PlannerNet net(default_model_config(ModelKind::kRpn, "synthetic", "synthetic", spec.num_objects,
+                                      testing::synthetic_entities(spec), spec.predicates,
+                                      {spec.num_objects, 24, 24, 3}));
+  auto crops = torch::rand({3, 3, 24, 24});
+  auto index = torch::tensor({0, 1, 2, 1, 2, 2, 0, 0}, torch::kInt64).view({2, 4});
+  auto f = net->encode_crops(crops, index);
+  EXPECT_EQ(f.objects.sizes(), (std::vector<int64_t>{2, 4, 32}));
+  EXPECT_TRUE(f.objects[1][2].equal(f.objects[0][0]));
+  try {
+    net->encode_crops(crops, index + 1);
+    FAIL() << "expected an index error";
+  } catch (const InvariantError& e) {
+    EXPECT_NE(std::string(e.what()).find("outside [0, U=3)"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(net->encode_crops(crops, index.view({4, 2})), InvariantError);
+}
+
+}  // namespace
+}  // namespace rpn::models
