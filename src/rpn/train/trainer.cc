@@ -171,9 +171,9 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
     }
   }
 
-  // Samples of both files. Until PlannerNet::encode consumes the crop table (branch train-fast),
-  // image batches also carry dense states.
-  const models::SampleOptions sample_options{.image_states = true};
+  // Samples of both files. Image batches carry only the crop table (PlannerNet::encode encodes
+  // each distinct crop once).
+  const models::SampleOptions sample_options{.image_states = false};
   auto train_set = models::SampleSet::create(inputs.train, sample_options);
   if (!train_set.ok()) return Error{"training data: " + train_set.error().message};
   auto val_set = models::SampleSet::create(inputs.val, sample_options);
