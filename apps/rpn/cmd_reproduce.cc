@@ -1,5 +1,6 @@
-// rpn reproduce grid: datasets, the four models per domain, every column of the paper's grid
-// table and the oracle row, then table.md / table.json / report.html (docs/cli.md).
+// rpn reproduce grid|kitchen: datasets, the four models per domain, every column of the paper's
+// grid or kitchen table and the oracle row, then table.md / table.json / report.html
+// (docs/cli.md).
 
 #include <fmt/format.h>
 
@@ -10,82 +11,116 @@
 #include "commands.h"
 #include "flags.h"
 #include "rpn/reproduce/grid_reproduce.h"
+#include "rpn/reproduce/kitchen_reproduce.h"
 #include "rpn/reproduce/paper.h"
 
 namespace rpn::cli {
 
+namespace {
+
+struct Target {
+  reproduce::ReproduceScale scale;
+  reproduce::SweepScale sweep;  // kitchen only
+};
+
+// The scale of `what` named by --scale / --quick.
+Result<Target> pick_scale(const std::string& what, const Flags& flags) {
+  std::string scale = *flags.get("scale");
+  if (flags.has("quick")) {
+    if (flags.has("scale") && scale != "quick") {
+      return Error{"--quick and --scale " + scale + " contradict"};
+    }
+    scale = "quick";
+  }
+  if (what == "kitchen") {
+    auto k = reproduce::kitchen_scale(scale);
+    if (!k.ok()) return k.error();
+    return Target{k->scale, k->sweep};
+  }
+  if (scale == "full") return Target{reproduce::full_scale(), {}};
+  if (scale == "quick") return Target{reproduce::quick_scale(), {}};
+  if (scale == "tiny") return Target{reproduce::tiny_scale(), {}};
+  return Error{"--scale: '" + scale + "' is not one of full, quick, tiny"};
+}
+
+}  // namespace
+
 int cmd_reproduce(const Context& ctx) {
   FlagParser parser(
-      "reproduce", "grid --out DIR [--quick] [--workers 2] [--seed 0] [--force]",
-      "Reproduce the paper's grid table in one command: generate the DoorKey and RoomGoal\n"
-      "datasets (training + validation), train rpn, ss-only, rp-only and e2e per domain,\n"
-      "evaluate every column (DoorKey D=2/4/6, RoomGoal k-d/d-g/k-d-g) and the oracle row, and\n"
-      "write DIR/table.md, DIR/table.json and DIR/report.html with the paper's numbers beside\n"
-      "ours. Stage outputs live in DIR/data, DIR/runs, DIR/evals; a rerun reuses every stage\n"
-      "whose recorded config and output hashes match.");
-  parser.positional(1, 1, "what to reproduce: grid")
-      .value("out", "results directory", "results/grid")
-      .toggle("quick", "small scale, <= 10 minutes on 2 cores (same as --scale quick)")
-      .value("scale", "full (the paper's: 5000 demos, 1000 trials x 5 seeds), quick or tiny",
-             "full")
+      "reproduce", "grid|kitchen --out DIR [--quick] [--workers 2] [--seed 0] [--force]",
+      "Reproduce one of the paper's tables in one command: generate the training and validation\n"
+      "datasets, train rpn, ss-only, rp-only and e2e, evaluate every column and the oracle row,\n"
+      "and write DIR/table.md, DIR/table.json and DIR/report.html with the paper's numbers\n"
+      "beside ours. grid: DoorKey D=2/4/6 and RoomGoal k-d/d-g/k-d-g. kitchen: kitchen-i3-d2\n"
+      "(train) and I2D1, I4D1, I4D3, I6D1, I6D3 with motion planning, the I6D3 error\n"
+      "breakdown, and an RPN sweep over every I in 1..6, D in 1..3. Stage outputs live in\n"
+      "DIR/data, DIR/runs, DIR/evals; a rerun reuses every stage whose recorded config and\n"
+      "output hashes match and resumes an interrupted training.");
+  parser.positional(1, 1, "what to reproduce: grid or kitchen")
+      .value("out", "results directory (default results/grid or results/kitchen)")
+      .toggle("quick",
+              "small scale, a smoke test: grid <= 10 minutes, kitchen <= 15 minutes on 2 cores "
+              "(same as --scale quick)")
+      .value("scale", "full (the paper's data; docs/cli.md gives the sizes), quick or tiny", "full")
       .value("workers",
              "threads for generation, batch building and evaluation (results do not "
              "depend on it)",
              "2")
       .value("seed", "data / training seed; evaluation seeds seed .. seed + seeds - 1", "0")
-      .value("paper", "the paper's numbers (JSON)", reproduce::default_paper_grid_path().string())
+      .value("paper", "the paper's numbers (JSON; default configs/paper/<what>.json)")
       .toggle("force", "redo every stage")
       .toggle("quiet", "no progress bars (stage lines are still printed)");
   int exit_code = kExitOk;
   auto flags = parse_or_exit(parser, ctx, exit_code);
   if (!flags) return exit_code;
   const std::string what = flags->positional()[0];
-  if (what != "grid") {
-    return report_error("reproduce",
-                        Error{fmt::format("'{}': only 'grid' can be reproduced", what)});
+  if (what != "grid" && what != "kitchen") {
+    return report_error(
+        "reproduce", Error{fmt::format("'{}': only 'grid' or 'kitchen' can be reproduced", what)});
   }
+  const bool kitchen = what == "kitchen";
+  auto target = pick_scale(what, *flags);
+  if (!target.ok()) return report_error("reproduce", target.error());
   reproduce::ReproduceOptions o;
-  o.out = *flags->get("out");
-  std::string scale = *flags->get("scale");
-  if (flags->has("quick")) {
-    if (flags->has("scale") && scale != "quick") {
-      return report_error("reproduce", Error{"--quick and --scale " + scale + " contradict"});
-    }
-    scale = "quick";
-  }
-  if (scale == "full") {
-    o.scale = reproduce::full_scale();
-  } else if (scale == "quick") {
-    o.scale = reproduce::quick_scale();
-  } else if (scale == "tiny") {
-    o.scale = reproduce::tiny_scale();
-  } else {
-    return report_error("reproduce",
-                        Error{"--scale: '" + scale + "' is not one of full, quick, tiny"});
-  }
+  o.out = flags->has("out") ? *flags->get("out") : "results/" + what;
+  o.scale = target->scale;
   auto workers = flags->get_int("workers", 1, 64);
   if (!workers.ok()) return report_error("reproduce", workers.error());
   auto seed = flags->get_int("seed", 0, int64_t{1} << 62);
   if (!seed.ok()) return report_error("reproduce", seed.error());
   o.workers = static_cast<int>(*workers);
   o.seed = static_cast<uint64_t>(*seed);
-  o.paper = *flags->get("paper");
+  o.paper = flags->has("paper") ? std::filesystem::path(*flags->get("paper"))
+            : kitchen           ? reproduce::default_paper_kitchen_path()
+                                : reproduce::default_paper_grid_path();
   o.force = flags->has("force");
   o.quiet = flags->has("quiet");
   o.command_line = ctx.command_line;
   if (auto st = o.validate(); !st.ok()) return report_error("reproduce", st.error());
   // Bad input (exit 2) before any work; failures of the stages are exit 1.
-  if (auto paper = reproduce::load_paper_grid(o.paper); !paper.ok()) {
+  if (kitchen) {
+    if (auto paper = reproduce::load_paper_kitchen(o.paper); !paper.ok()) {
+      return report_error("reproduce", paper.error());
+    }
+  } else if (auto paper = reproduce::load_paper_grid(o.paper); !paper.ok()) {
     return report_error("reproduce", paper.error());
+  }
+  if (kitchen && !ctx.tasks.find(reproduce::kitchen_columns()[0].task)) {
+    return report_error("reproduce", Error{"kitchen: this build has no kitchen tasks (Bullet)"});
   }
 
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) return report_error("reproduce", Error{"--out " + o.out.string() + ": " + ec.message()});
 
-  auto result = reproduce::reproduce_grid(ctx.tasks, o);
+  auto result = kitchen ? reproduce::reproduce_kitchen(ctx.tasks, o, target->sweep)
+                        : reproduce::reproduce_grid(ctx.tasks, o);
   if (!result.ok()) return report_error("reproduce", result.error(), kExitFailure);
   std::printf("\n%s", result->table_text.c_str());
+  if (o.scale.name != "full") {
+    std::printf("\n(%s scale: a smoke test of the pipeline, not the paper's numbers)\n",
+                o.scale.name.c_str());
+  }
   return kExitOk;
 }
 

@@ -1,7 +1,8 @@
 // `rpn reproduce grid` end to end at the tiny scale (generate -> train -> evaluate -> tables):
 // every column and planner lands in the tables, a rerun reuses every stage (no retraining), a
 // changed evaluation config redoes only the evaluations, a deleted checkpoint retrains only its
-// model (to the same bytes), and bad input through the binary is a one-line exit-2 error.
+// model (to the same bytes), a training interrupted mid-run resumes to the uninterrupted weights
+// (issue 13), and bad input through the binary is a one-line exit-2 error.
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 #include "rpn/envs/grid/grid_tasks.h"
 #include "rpn/reproduce/grid_reproduce.h"
 #include "rpn/reproduce/paper.h"
+#include "rpn/reproduce/stage_cache.h"
 #include "rpn/reproduce/tables.h"
 
 namespace rpn::reproduce {
@@ -40,7 +42,7 @@ struct PipelineRun {
 };
 
 PipelineRun run_pipeline(const envs::TaskRegistry& registry, const fs::path& out,
-                         ReproduceScale scale) {
+                         ReproduceScale scale, int stop_after = 0, bool expect_ok = true) {
   PipelineRun r;
   ReproduceOptions o;
   o.out = out;
@@ -49,11 +51,25 @@ PipelineRun run_pipeline(const envs::TaskRegistry& registry, const fs::path& out
   o.quiet = true;
   o.paper = rpn::testing::source_dir() / "configs/paper/grid.json";
   o.command_line = "reproduce_test";
+  o.train_stop_after = stop_after;
   o.log = [&r](const std::string& line) { r.log.push_back(line); };
   auto res = reproduce_grid(registry, o);
-  EXPECT_TRUE(res.ok()) << res.error().message;
-  if (res.ok()) r.result = std::move(*res);
+  if (expect_ok) {
+    EXPECT_TRUE(res.ok()) << res.error().message;
+  }
+  if (res.ok()) {
+    r.result = std::move(*res);
+  } else {
+    r.log.push_back("ERROR " + res.error().message);
+  }
   return r;
+}
+
+bool logged(const PipelineRun& r, const std::string& needle) {
+  for (const auto& l : r.log) {
+    if (l.find(needle) != std::string::npos) return true;
+  }
+  return false;
 }
 
 TEST(ReproduceGrid, TinyEndToEndThenReuse) {
@@ -148,12 +164,58 @@ TEST(ReproduceGrid, TinyEndToEndThenReuse) {
   EXPECT_EQ(*e2e_sha2, *e2e_sha);
 }
 
+// Issue 13: a training stage interrupted after its first epoch resumes on the rerun (it used to
+// restart from epoch 1 and delete the finished epochs) and ends with the weights of an
+// uninterrupted run.
+TEST(ReproduceGrid, InterruptedTrainingResumesToTheSameWeights) {
+  envs::TaskRegistry registry;
+  envs::grid::register_grid_tasks(registry);
+  rpn::testing::TempDir dir;
+  ReproduceScale two = tiny_scale();
+  two.epochs = 2;
+
+  // Interrupted: the first training stage (doorkey e2e) stops after epoch 1 of 2.
+  const fs::path out = dir / "interrupted";
+  PipelineRun stopped = run_pipeline(registry, out, two, /*stop_after=*/1, /*expect_ok=*/false);
+  ASSERT_TRUE(logged(stopped, "ERROR train doorkey e2e: stopped after epoch 1 of 2"))
+      << stopped.log.back();
+  const fs::path run = out / "runs/doorkey-e2e";
+  ASSERT_TRUE(fs::is_regular_file(run / "epoch_1.pt"));
+  ASSERT_TRUE(fs::is_regular_file(StageCache::pending_of(run)));
+  const auto epoch1 = fs::last_write_time(run / "epoch_1.pt");
+
+  // Rerun: data reused, the training resumes at epoch 2 (epoch 1 kept, not retrained).
+  PipelineRun resumed = run_pipeline(registry, out, two);
+  EXPECT_TRUE(logged(resumed, "resumed the interrupted run in runs/doorkey-e2e"));
+  EXPECT_FALSE(logged(resumed, "retraining"));
+  EXPECT_EQ(fs::last_write_time(run / "epoch_1.pt"), epoch1);
+  EXPECT_FALSE(fs::exists(StageCache::pending_of(run)));
+  EXPECT_EQ(resumed.reused_by_name()["data doorkey-train"], true);
+
+  // Uninterrupted, elsewhere: the same checkpoint bytes (weights, optimizer state, metadata).
+  const fs::path ref = dir / "uninterrupted";
+  PipelineRun reference = run_pipeline(registry, ref, two);
+  for (const char* f :
+       {"runs/doorkey-e2e/epoch_2.pt", "runs/doorkey-e2e/best.pt", "runs/roomgoal-rpn/best.pt"}) {
+    auto a = sha256_file(out / f), b = sha256_file(ref / f);
+    ASSERT_TRUE(a.ok() && b.ok()) << f;
+    EXPECT_EQ(*a, *b) << f;
+  }
+  EXPECT_EQ(resumed.result.table["success"], reference.result.table["success"]);
+}
+
 TEST(ReproduceCli, BadInputIsOneLineExitTwo) {
   rpn::testing::TempDir dir;
   ASSERT_TRUE(write_file_atomic(dir / "file", "x").ok());
   for (const auto& args : std::vector<std::vector<std::string>>{
            {"reproduce", "grid", "--scale", "tiny", "--out", (dir / "file" / "o").string()},
-           {"reproduce", "kitchen", "--out", (dir / "o").string()},
+           {"reproduce", "blocks", "--out", (dir / "o").string()},
+           {"reproduce", "kitchen", "--scale", "huge", "--out", (dir / "o").string()},
+           {"reproduce", "kitchen", "--paper", (dir / "missing.json").string(), "--out",
+            (dir / "o").string()},
+           {"reproduce", "kitchen", "--paper",
+            (rpn::testing::source_dir() / "configs/paper/grid.json").string(), "--out",
+            (dir / "o").string()},
            {"reproduce", "grid", "--scale", "huge", "--out", (dir / "o").string()},
            {"reproduce", "grid", "--quick", "--scale", "full", "--out", (dir / "o").string()},
            {"reproduce", "grid", "--workers", "0", "--out", (dir / "o").string()},

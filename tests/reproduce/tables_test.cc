@@ -1,10 +1,12 @@
-// The paper numbers loader and the grid table builder (src/rpn/reproduce/paper.h, tables.h).
+// The paper numbers loaders and the grid and kitchen table builders (src/rpn/reproduce/paper.h,
+// tables.h, kitchen_tables.h).
 
 #include "rpn/reproduce/tables.h"
 
 #include <gtest/gtest.h>
 
 #include "rpn/base/files.h"
+#include "rpn/reproduce/kitchen_tables.h"
 #include "rpn/reproduce/paper.h"
 #include "test_util.h"
 
@@ -137,6 +139,130 @@ TEST(BuildTables, EveryColumnAndPlannerOursBesideThePaper) {
   auto bad = build_tables(in);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("oracle on roomgoal-kdg"), std::string::npos);
+}
+
+TEST(PaperKitchen, LoadsTheRepositoryFileWithBounds) {
+  auto k = load_paper_kitchen(rpn::testing::source_dir() / "configs/paper/kitchen.json");
+  ASSERT_TRUE(k.ok()) << k.error().message;
+  ASSERT_EQ(k->columns.size(), kitchen_columns().size());
+  for (size_t c = 0; c < k->columns.size(); ++c)
+    EXPECT_EQ(k->columns[c], kitchen_columns()[c].task);
+  EXPECT_EQ(k->trials, 1000);
+  EXPECT_EQ(k->seeds, 5);
+  for (const auto& p : learned_planners()) ASSERT_TRUE(k->success.count(p)) << p;
+  // RPN I6D1 95.3 ± <0.1 / 98.9; RP-only I6D1 <0.1 ± <0.1 / 23.9; E2E I6D3 completion <0.1.
+  EXPECT_DOUBLE_EQ(k->success["rpn"][4].value, 95.3);
+  EXPECT_FALSE(k->success["rpn"][4].below);
+  EXPECT_TRUE(k->success_se["rpn"][4].below);
+  EXPECT_EQ(k->success_se["rpn"][4].text(), "<0.1");
+  EXPECT_TRUE(k->success["rp-only"][4].below);
+  EXPECT_EQ(k->success["rp-only"][4].to_json(), "<0.1");
+  EXPECT_DOUBLE_EQ(k->completion["rp-only"][4].value, 23.9);
+  EXPECT_TRUE(k->completion["e2e"][5].below);
+  EXPECT_DOUBLE_EQ(k->success_se["ss-only"][1].value, 0.7);
+}
+
+TEST(PaperKitchen, BadFilesAreOneLineErrors) {
+  rpn::testing::TempDir dir;
+  const std::string head = R"({"trials_per_task": 1000, "seeds": 5, "columns": ["a"], )";
+  auto check = [&](const std::string& text, const std::string& needle) {
+    ASSERT_TRUE(write_file_atomic(dir / "p.json", text).ok());
+    auto k = load_paper_kitchen(dir / "p.json");
+    ASSERT_FALSE(k.ok()) << text;
+    EXPECT_NE(k.error().message.find(needle), std::string::npos) << k.error().message;
+    EXPECT_EQ(k.error().message.find('\n'), std::string::npos) << k.error().message;
+  };
+  check("{", "not JSON");
+  check(R"({"columns": ["a"]})", "'trials_per_task'");
+  check(head + R"("success": {"rpn": [1]}, "success_se": {"rpn": [1]}})", "'completion'");
+  check(head + R"("success": {"rpn": ["~1"]}, "success_se": {"rpn": [1]},
+                  "completion": {"rpn": [1]}})",
+        "neither a number nor a bound");
+  check(head + R"("success": {"rpn": ["<0.1x"]}, "success_se": {"rpn": [1]},
+                  "completion": {"rpn": [1]}})",
+        "neither a number nor a bound");
+  check(head + R"("success": {"rpn": [1, 2]}, "success_se": {"rpn": [1]},
+                  "completion": {"rpn": [1]}})",
+        "1 values");
+  check(head + R"("success": {"rpn": ["<101"]}, "success_se": {"rpn": [1]},
+                  "completion": {"rpn": [1]}})",
+        "outside [0, 100]");
+  check(head + R"("success": {"rpn": [1]}, "success_se": {"e2e": [1]},
+                  "completion": {"rpn": [1]}})",
+        "planner 'rpn'");
+  // The grid's file is not a kitchen file.
+  EXPECT_FALSE(load_paper_kitchen(rpn::testing::source_dir() / "configs/paper/grid.json").ok());
+}
+
+TEST(Departs, PaperErrorBarsAndBounds) {
+  // Exact paper numbers: our se + the paper's se + 0.05.
+  EXPECT_FALSE(departs(98.0, 0.2, PaperNumber{98.5, false}, 0.3));
+  EXPECT_TRUE(departs(98.0, 0.2, PaperNumber{98.5, false}, 0.1));
+  // "<0.1": only above the bound by more than the bars departs.
+  EXPECT_FALSE(departs(0.0, 0.0, PaperNumber{0.1, true}, 0.1));
+  EXPECT_FALSE(departs(0.2, 0.1, PaperNumber{0.1, true}, 0.0));
+  EXPECT_TRUE(departs(5.0, 1.0, PaperNumber{0.1, true}, 0.1));
+}
+
+// A kitchen evaluation combined from its shards (combine_seed_shards' output shape).
+json fake_kitchen_eval(double success, double completion) {
+  json errors = json::object();
+  for (const char* k : {"all_sat", "no_prec", "max_iter", "controller", "bad_goal"}) {
+    errors[k] = {{"mean", 0.0}, {"se", 0.0}};
+  }
+  errors["max_step"] = {{"mean", 1.0 - success}, {"se", 0.0}};
+  return {{"success_rate", {{"mean", success}, {"se", 0.001}}},
+          {"subgoal_completion", {{"mean", completion}, {"se", 0.001}}},
+          {"errors", errors},
+          {"trials", 10},
+          {"seeds", 2},
+          {"evals", {"evals/a-s0.json", "evals/a-s1.json"}}};
+}
+
+TEST(BuildKitchenTables, PaperColumnsBreakdownAndSweep) {
+  KitchenTableInputs in;
+  in.scale = *kitchen_scale("tiny");
+  auto paper = load_paper_kitchen(rpn::testing::source_dir() / "configs/paper/kitchen.json");
+  ASSERT_TRUE(paper.ok());
+  in.paper = *paper;
+  std::vector<std::string> rows = learned_planners();
+  rows.push_back("oracle");
+  for (const auto& c : kitchen_columns()) {
+    for (const auto& p : rows) in.evals[c.task + " " + p] = fake_kitchen_eval(0.985, 0.988);
+  }
+  for (const auto& t : kitchen_sweep_tasks()) in.evals[t + " rpn"] = fake_kitchen_eval(0.5, 0.6);
+  in.provenance = {{"git_revision", "abc1234"}, {"command", "rpn reproduce kitchen"}};
+
+  auto t = build_kitchen_tables(in);
+  ASSERT_TRUE(t.ok()) << t.error().message;
+  const json& j = t->table;
+  // RPN I3D2: 98.5 ± 0.1 vs the paper's 98.5 ± <0.1: no departure; E2E at 98.5 vs 5.0 departs.
+  EXPECT_FALSE(j["results"]["rpn"][0]["departs"]["success"].get<bool>());
+  EXPECT_TRUE(j["results"]["e2e"][0]["departs"]["success"].get<bool>());
+  EXPECT_TRUE(j["results"]["oracle"][0]["paper"].is_null());
+  EXPECT_FALSE(j["results"]["oracle"][0].contains("departs"));
+  bool listed = false;
+  for (const auto& d : j["departures"]) {
+    listed |= d["planner"] == "e2e" && d["column"] == "kitchen-i3-d2" && d["metric"] == "success";
+  }
+  EXPECT_TRUE(listed);
+  EXPECT_DOUBLE_EQ(j["sweep"]["success"][4][1]["mean"].get<double>(), 50.0);  // I=5, D=2
+  EXPECT_DOUBLE_EQ(j["sweep"]["success"][5][2]["mean"].get<double>(), 98.5);  // I=6, D=3: main
+  EXPECT_NEAR(j["breakdown"]["rows"]["rpn"][6]["mean"].get<double>(), 1.5, 1e-9);
+  const std::string& md = t->markdown;
+  EXPECT_NE(md.find("| RPN | 98.5 ± 0.1 / 98.8 ± 0.1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| E2E | 98.5 ± 0.1 † / 98.8 ± 0.1 † |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| RP-only (paper) | 70.3 ± 0.2 / 83.4 | 67.1 ± 0.3 / 77.4 |"),
+            std::string::npos);
+  EXPECT_NE(md.find("<0.1 ± <0.1 / 23.9"), std::string::npos);
+  EXPECT_NE(md.find("| 5 | 50.0 ± 0.1 | 50.0 ± 0.1 | 50.0 ± 0.1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("smoke test"), std::string::npos);
+  EXPECT_EQ(t->html.find("<script"), std::string::npos);
+
+  in.evals.erase("kitchen-i5-d2 rpn");
+  auto bad = build_kitchen_tables(in);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("kitchen-i5-d2 rpn"), std::string::npos);
 }
 
 }  // namespace

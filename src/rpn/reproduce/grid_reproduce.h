@@ -8,10 +8,11 @@
 //   evals/   <task>-<planner>.json                  eval::evaluate of every column with the
 //                                                   domain's four models and the oracle
 //   table.md, table.json, report.html               always rebuilt from the eval files
-// Each stage writes a record "<output>.stage.json" = {config, outputs with sha256, info}; a rerun
-// reuses a stage when its record's config equals this run's and every output still has its
-// recorded sha256, and redoes it otherwise (and every stage fed by its outputs, since their
-// configs hold the input hashes). `force` redoes everything.
+// Stages go through the StageCache (stage_cache.h): a rerun reuses a stage whose record matches
+// (config and output sha256s) and redoes it otherwise (and every stage fed by its outputs, since
+// their configs hold the input hashes); an interrupted training resumes. `force` redoes
+// everything. The data, training and evaluation stages are pipeline_stages.h's, shared with
+// `rpn reproduce kitchen` (kitchen_reproduce.h).
 //
 //   reproduce::ReproduceOptions o;
 //   o.out = "results/grid";
@@ -27,6 +28,7 @@
 
 #include "rpn/base/result.h"
 #include "rpn/envs/task_registry.h"
+#include "rpn/reproduce/stage_cache.h"
 
 namespace rpn::reproduce {
 
@@ -58,14 +60,10 @@ struct ReproduceOptions {
   std::string command_line;     // for provenance
   bool quiet = false;           // no progress bars (stage lines still go to `log`)
   std::function<void(const std::string&)> log;  // one line per stage event; null: stdout
+  // Tests: every training stage stops after this many epochs and the run fails as interrupted
+  // (a rerun without it resumes). 0 = off.
+  int train_stop_after = 0;
   Status validate() const;
-};
-
-struct StageResult {
-  std::string name;              // "data doorkey-train", "train doorkey rpn", "eval doorkey-d6 rpn"
-  bool reused = false;           // finished by an earlier run with the same config
-  double seconds = 0.0;          // wall time in this run
-  std::filesystem::path output;  // the stage's main output file
 };
 
 struct ReproduceResult {

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <utility>
 
 #include "rpn/base/files.h"
 
@@ -72,9 +74,82 @@ Result<PaperGrid> parse(const nlohmann::json& j) {
   return g;
 }
 
-}  // namespace
+Result<PaperNumber> paper_number(const nlohmann::json& v, const std::string& where) {
+  PaperNumber n;
+  if (v.is_string()) {
+    const std::string s = v.get<std::string>();
+    double x = 0;
+    size_t used = 0;
+    try {
+      if (s.size() < 2 || s[0] != '<') throw std::invalid_argument(s);
+      x = std::stod(s.substr(1), &used);
+    } catch (const std::exception&) {
+      return Error{fmt::format("{}: '{}' is neither a number nor a bound like \"<0.1\"", where, s)};
+    }
+    if (used != s.size() - 1) {
+      return Error{fmt::format("{}: '{}' is neither a number nor a bound like \"<0.1\"", where, s)};
+    }
+    n = {x, true};
+  } else {
+    auto p = percent(v, false, where);
+    if (!p.ok()) return p.error();
+    n = {**p, false};
+  }
+  if (!(n.value >= 0.0 && n.value <= 100.0)) {
+    return Error{fmt::format("{}: {} is outside [0, 100]", where, n.value)};
+  }
+  return n;
+}
 
-Result<PaperGrid> load_paper_grid(const std::filesystem::path& path) {
+Result<PaperKitchen> parse_kitchen(const nlohmann::json& j) {
+  if (!j.is_object()) return Error{"not a JSON object"};
+  PaperKitchen k;
+  if (j.contains("source") && j["source"].is_string()) k.source = j["source"].get<std::string>();
+  const std::pair<const char*, int*> counts[] = {{"trials_per_task", &k.trials},
+                                                 {"seeds", &k.seeds}};
+  for (const auto& [key, field] : counts) {
+    if (!j.contains(key) || !j[key].is_number_integer() || j[key].get<int>() < 1) {
+      return Error{fmt::format("'{}' is missing or not a positive integer", key)};
+    }
+    *field = j[key].get<int>();
+  }
+  auto cols = string_list(j, "columns");
+  if (!cols.ok()) return cols.error();
+  k.columns = *cols;
+  using Table = std::map<std::string, std::vector<PaperNumber>>;
+  const std::pair<const char*, Table*> tables[] = {
+      {"success", &k.success}, {"success_se", &k.success_se}, {"completion", &k.completion}};
+  for (const auto& [name, table] : tables) {
+    if (!j.contains(name) || !j[name].is_object() || j[name].empty()) {
+      return Error{fmt::format("'{}' is missing or not a non-empty object", name)};
+    }
+    for (const auto& [planner, row] : j[name].items()) {
+      if (!row.is_array() || row.size() != k.columns.size()) {
+        return Error{
+            fmt::format("'{}.{}' must be a list of {} values", name, planner, k.columns.size())};
+      }
+      auto& out = (*table)[planner];
+      for (size_t c = 0; c < row.size(); ++c) {
+        auto n = paper_number(row[c], fmt::format("'{}.{}'[{}]", name, planner, c));
+        if (!n.ok()) return n.error();
+        out.push_back(*n);
+      }
+    }
+  }
+  for (const auto& [planner, row] : k.success) {
+    for (const Table* t : {&k.success_se, &k.completion}) {
+      if (!t->count(planner)) {
+        return Error{
+            fmt::format("planner '{}' has success numbers but not all three tables", planner)};
+      }
+    }
+  }
+  return k;
+}
+
+// The file as JSON, then `parse`; every error names the file.
+template <typename T, typename Parse>
+Result<T> load_paper(const std::filesystem::path& path, Parse parse_fn) {
   auto text = read_file(path);
   if (!text.ok())
     return Error{fmt::format("paper numbers '{}': {}", path.string(), text.error().message)};
@@ -84,10 +159,31 @@ Result<PaperGrid> load_paper_grid(const std::filesystem::path& path) {
   } catch (const nlohmann::json::exception& e) {
     return Error{fmt::format("paper numbers '{}': not JSON ({})", path.string(), e.what())};
   }
-  auto g = parse(j);
+  Result<T> g = parse_fn(j);
   if (!g.ok())
     return Error{fmt::format("paper numbers '{}': {}", path.string(), g.error().message)};
   return g;
+}
+
+}  // namespace
+
+std::string PaperNumber::text() const { return fmt::format("{}{:.1f}", below ? "<" : "", value); }
+
+nlohmann::json PaperNumber::to_json() const {
+  if (below) return nlohmann::json("<" + fmt::format("{:g}", value));
+  return nlohmann::json(value);
+}
+
+Result<PaperGrid> load_paper_grid(const std::filesystem::path& path) {
+  return load_paper<PaperGrid>(path, parse);
+}
+
+Result<PaperKitchen> load_paper_kitchen(const std::filesystem::path& path) {
+  return load_paper<PaperKitchen>(path, parse_kitchen);
+}
+
+std::filesystem::path default_paper_kitchen_path() {
+  return std::filesystem::path(RPN_SOURCE_DIR) / "configs" / "paper" / "kitchen.json";
 }
 
 std::filesystem::path default_paper_grid_path() {

@@ -1,9 +1,12 @@
 #pragma once
-// The paper's grid numbers (configs/paper/grid.json; grid.md 10): the success table per planner
-// and column, and the DoorKey D=6 error breakdown. Loaded from the file, never compiled in.
+// The paper's numbers, loaded from files, never compiled in: the grid table
+// (configs/paper/grid.json: success per planner and column, the DoorKey D=6 error breakdown) and
+// the kitchen table (configs/paper/kitchen.json: success ± s.e. and subgoal completion per planner
+// and task).
 
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,5 +30,29 @@ Result<PaperGrid> load_paper_grid(const std::filesystem::path& path);
 
 // configs/paper/grid.json in the source tree this binary was built from.
 std::filesystem::path default_paper_grid_path();
+
+// A number as the paper prints it: a value, or a bound "<0.1" (below = true, value = 0.1). In the
+// file a number, or a string "<x".
+struct PaperNumber {
+  double value = 0.0;              // %
+  bool below = false;              // "< value"
+  std::string text() const;        // "98.5", "<0.1" (one decimal, as printed)
+  nlohmann::json to_json() const;  // a number, or the string "<0.1"
+};
+
+struct PaperKitchen {
+  std::string source;                // citation text
+  int trials = 0;                    // trials per task the paper states
+  int seeds = 0;                     // evaluation seeds its s.e. is over
+  std::vector<std::string> columns;  // "kitchen-i3-d2", ...
+  // planner -> per column: success %, its s.e., subgoal completion %.
+  std::map<std::string, std::vector<PaperNumber>> success, success_se, completion;
+};
+
+// Errors (one line) as load_paper_grid, and a planner missing from one of the three tables.
+Result<PaperKitchen> load_paper_kitchen(const std::filesystem::path& path);
+
+// configs/paper/kitchen.json in the source tree this binary was built from.
+std::filesystem::path default_paper_kitchen_path();
 
 }  // namespace rpn::reproduce

@@ -23,148 +23,49 @@ const std::vector<GridColumn>& grid_columns() {
   return columns;
 }
 
-const std::vector<std::string>& learned_planners() {
-  static const std::vector<std::string> planners = {"e2e", "rp-only", "ss-only", "rpn"};
-  return planners;
-}
-
-std::string planner_title(const std::string& planner) {
-  if (planner == "rpn") return "RPN";
-  if (planner == "ss-only") return "SS-only";
-  if (planner == "rp-only") return "RP-only";
-  if (planner == "e2e") return "E2E";
-  if (planner == "oracle") return "Oracle";
-  return planner;
-}
-
 bool departs(double ours, double se, double paper) { return std::abs(ours - paper) > se + 0.05; }
+
+bool departs(double ours, double se, const PaperNumber& paper, double paper_se) {
+  const double bar = se + paper_se + 0.05;
+  if (paper.below) return ours - paper.value > bar;  // [0, value): only above can depart
+  return std::abs(ours - paper.value) > bar;
+}
 
 namespace {
 
-constexpr const char* kOurs = "#1f77b4";
-constexpr const char* kPaper = "#ff7f0e";
-const char* kRunColors[] = {"#1f77b4", "#2ca02c", "#d62728", "#9467bd"};
-
-struct Cell {
-  double mean = 0, se = 0;  // %
-};
-
-Result<Cell> percent_of(const json& ms, const std::string& where) {
-  if (!ms.is_object() || !ms.contains("mean") || !ms["mean"].is_number() || !ms.contains("se") ||
-      !ms["se"].is_number()) {
-    return Error{fmt::format("{}: no mean/se", where)};
-  }
-  return Cell{100.0 * ms["mean"].get<double>(), 100.0 * ms["se"].get<double>()};
-}
-
-std::string pm(const Cell& c) { return fmt::format("{:.1f} ± {:.1f}", c.mean, c.se); }
 std::string opt_pct(const std::optional<double>& v) {
   return v ? fmt::format("{:.1f}", *v) : std::string("/");
 }
 
-std::string breakdown_title(const std::string& key) {
-  static const std::map<std::string, std::string> names = {
-      {"success", "Success"},   {"all_sat", "All Sat"},       {"no_prec", "No Prec"},
-      {"max_iter", "Max Iter"}, {"controller", "Controller"}, {"bad_goal", "Bad Goal"},
-      {"max_step", "Max Step"}};
-  auto it = names.find(key);
-  return it == names.end() ? key : it->second;
-}
+// Our numbers: success per planner and column, and the D=6 breakdown per planner.
+struct GridCells {
+  std::vector<std::string> rows;  // learned planners, then "oracle"
+  std::map<std::string, std::vector<Cell>> success, breakdown;
+};
 
-std::string md_row(const std::vector<std::string>& cells) {
-  std::string out = "|";
-  for (const auto& c : cells) out += " " + c + " |";
-  return out + "\n";
-}
-
-}  // namespace
-
-Result<Tables> build_tables(const TableInputs& in) {
-  const auto& cols = grid_columns();
-  std::vector<std::string> rows = learned_planners();
-  rows.push_back("oracle");
-  const int trials = in.scale.trials, seeds = in.scale.seeds;
-
-  // Success per planner and column.
-  std::map<std::string, std::vector<Cell>> ours;
-  for (const auto& p : rows) {
-    for (const auto& c : cols) {
+Result<GridCells> grid_cells(const TableInputs& in) {
+  GridCells g;
+  g.rows = learned_planners();
+  g.rows.push_back("oracle");
+  for (const auto& p : g.rows) {
+    for (const auto& c : grid_columns()) {
       const std::string key = c.key + " " + p;
       auto it = in.evals.find(key);
       if (it == in.evals.end()) return Error{fmt::format("no evaluation of {} on {}", p, c.task)};
       auto cell = percent_of(it->second.value("success_rate", json()), key);
       if (!cell.ok()) return cell.error();
-      ours[p].push_back(*cell);
+      g.success[p].push_back(*cell);
     }
-  }
-  // The D=6 breakdown.
-  std::map<std::string, std::vector<Cell>> breakdown;
-  for (const auto& p : rows) {
     const std::string key = "doorkey-d6 " + p;
-    const json& e = in.evals.at(key);
-    for (const auto& b : in.paper.breakdown_columns) {
-      auto cell = b == "success" ? percent_of(e.value("success_rate", json()), key)
-                                 : percent_of(e.value("errors", json::object()).value(b, json()),
-                                              key + " " + b);
-      if (!cell.ok()) return cell.error();
-      breakdown[p].push_back(*cell);
-    }
+    auto b = breakdown_cells(in.evals.at(key), in.paper.breakdown_columns, key);
+    if (!b.ok()) return b.error();
+    g.breakdown[p] = *b;
   }
+  return g;
+}
 
-  // ---- table.json ----
-  Tables t;
-  json& j = t.table;
-  j["format"] = "rpn-reproduce-grid";
-  j["version"] = 1;
-  j["scale"] = in.scale.to_json();
-  j["units"] = "percent; mean and standard error over the evaluation seeds";
-  json jcols = json::array();
-  for (const auto& c : cols) {
-    jcols.push_back({{"key", c.key}, {"task", c.task}, {"domain", c.domain}, {"title", c.title}});
-  }
-  j["columns"] = jcols;
-  j["planners"] = rows;
-  json departures = json::array();
-  for (const auto& p : rows) {
-    json o = json::array();
-    for (size_t c = 0; c < cols.size(); ++c) {
-      json cell = {{"mean", ours[p][c].mean}, {"se", ours[p][c].se}};
-      auto pit = in.paper.success.find(p);
-      if (pit != in.paper.success.end()) {
-        const double paper = pit->second[c];
-        cell["paper"] = paper;
-        cell["departs"] = departs(ours[p][c].mean, ours[p][c].se, paper);
-        if (cell["departs"].get<bool>()) {
-          departures.push_back({{"planner", p},
-                                {"column", cols[c].key},
-                                {"ours", ours[p][c].mean},
-                                {"se", ours[p][c].se},
-                                {"paper", paper}});
-        }
-      } else {
-        cell["paper"] = nullptr;
-      }
-      cell["eval"] = in.evals.at(cols[c].key + " " + p)["path"];
-      o.push_back(cell);
-    }
-    j["success"][p] = o;
-  }
-  j["departures"] = departures;
-  json jb = {{"task", "doorkey-d6"}, {"columns", in.paper.breakdown_columns}};
-  for (const auto& p : rows) {
-    json o = json::array();
-    auto pit = in.paper.doorkey_d6_breakdown.find(p);
-    for (size_t b = 0; b < in.paper.breakdown_columns.size(); ++b) {
-      json cell = {{"mean", breakdown[p][b].mean}, {"se", breakdown[p][b].se}};
-      cell["paper"] = pit != in.paper.doorkey_d6_breakdown.end() && pit->second[b]
-                          ? json(*pit->second[b])
-                          : json(nullptr);
-      o.push_back(cell);
-    }
-    jb["rows"][p] = o;
-  }
-  j["doorkey_d6_breakdown"] = jb;
-
+std::vector<std::string> grid_notes(const TableInputs& in) {
+  const int trials = in.scale.trials, seeds = in.scale.seeds;
   std::vector<std::string> notes;
   notes.push_back(fmt::format(
       "Scale '{}': {} training + {} validation demonstrations per domain, {} epochs, {} trials x "
@@ -199,205 +100,180 @@ Result<Tables> build_tables(const TableInputs& in) {
   notes.push_back(
       "Breakdown '/' = a category the paper's model cannot raise (grid.md 10); ours shows the "
       "measured 0.0 there.");
-  j["notes"] = notes;
+  return notes;
+}
 
-  json data = json::object(), models = json::object();
-  for (const auto& [k, v] : in.data) {
-    data[k] = {{"path", v.value("path", "")},  {"sha256", v.value("sha256", "")},
-               {"task", v.value("task", "")},  {"seed", v.value("seed", 0)},
-               {"demos", v.value("demos", 0)}, {"rejected", v.value("rejected", 0)}};
-    if (v.contains("mix")) data[k]["mix"] = v["mix"];
+json grid_json(const TableInputs& in, const GridCells& g, const std::vector<std::string>& notes) {
+  const auto& cols = grid_columns();
+  json j;
+  j["format"] = "rpn-reproduce-grid";
+  j["version"] = 1;
+  j["scale"] = in.scale.to_json();
+  j["units"] = "percent; mean and standard error over the evaluation seeds";
+  json jcols = json::array();
+  for (const auto& c : cols) {
+    jcols.push_back({{"key", c.key}, {"task", c.task}, {"domain", c.domain}, {"title", c.title}});
   }
-  for (const auto& [k, v] : in.models) {
-    models[k] = {{"path", v.value("path", "")},
-                 {"sha256", v.value("sha256", "")},
-                 {"epochs", v.value("epochs_done", 0)},
-                 {"best_epoch", v.value("best_epoch", 0)},
-                 {"best_val_loss", v.value("best_val_loss", 0.0)}};
+  j["columns"] = jcols;
+  j["planners"] = g.rows;
+  json departures = json::array();
+  for (const auto& p : g.rows) {
+    json o = json::array();
+    for (size_t c = 0; c < cols.size(); ++c) {
+      const Cell& ours = g.success.at(p)[c];
+      json cell = {{"mean", ours.mean}, {"se", ours.se}};
+      auto pit = in.paper.success.find(p);
+      if (pit != in.paper.success.end()) {
+        const double paper = pit->second[c];
+        cell["paper"] = paper;
+        cell["departs"] = departs(ours.mean, ours.se, paper);
+        if (cell["departs"].get<bool>()) {
+          departures.push_back({{"planner", p},
+                                {"column", cols[c].key},
+                                {"ours", ours.mean},
+                                {"se", ours.se},
+                                {"paper", paper}});
+        }
+      } else {
+        cell["paper"] = nullptr;
+      }
+      cell["eval"] = in.evals.at(cols[c].key + " " + p)["path"];
+      o.push_back(cell);
+    }
+    j["success"][p] = o;
   }
-  json stages = json::array();
-  for (const auto& s : in.stages) {
-    stages.push_back({{"name", s.name}, {"reused", s.reused}, {"seconds", s.seconds}});
+  j["departures"] = departures;
+  json jb = {{"task", "doorkey-d6"}, {"columns", in.paper.breakdown_columns}};
+  for (const auto& p : g.rows) {
+    json o = json::array();
+    auto pit = in.paper.doorkey_d6_breakdown.find(p);
+    for (size_t b = 0; b < in.paper.breakdown_columns.size(); ++b) {
+      json cell = {{"mean", g.breakdown.at(p)[b].mean}, {"se", g.breakdown.at(p)[b].se}};
+      cell["paper"] = pit != in.paper.doorkey_d6_breakdown.end() && pit->second[b]
+                          ? json(*pit->second[b])
+                          : json(nullptr);
+      o.push_back(cell);
+    }
+    jb["rows"][p] = o;
   }
-  j["provenance"] = in.provenance;
-  j["provenance"]["data"] = data;
-  j["provenance"]["models"] = models;
-  j["stages"] = stages;
+  j["doorkey_d6_breakdown"] = jb;
+  add_json_tail(j, notes, in.provenance, in.data, in.models, in.stages);
+  return j;
+}
 
-  // ---- table.md ----
-  const std::string revision = in.provenance.value("git_revision", "unknown");
-  const std::string when = in.provenance.value("time_utc", "");
-  const std::string command = in.provenance.value("command", "");
-  std::string md;
-  md += fmt::format("# Grid table: ours beside the paper's ({} scale)\n\n", in.scale.name);
-  md += fmt::format("`{}` at revision `{}`, {}.\n\n", command, revision, when);
-  md += fmt::format(
-      "Success rate in %, mean ± standard error over {} evaluation seeds x {} trials; the "
-      "paper's number on the row below ours.\n\n",
-      seeds, trials);
+// The success table: ours (mean ± se, † on a departure), the paper's row below each of ours.
+viz::HtmlTable success_table(const TableInputs& in, const GridCells& g) {
+  const auto& cols = grid_columns();
   std::vector<std::string> header = {"planner"};
   for (const auto& c : cols) header.push_back(c.title);
-  md += md_row(header);
-  md += "|---|" + [&] {
-    std::string s;
-    for (size_t c = 0; c < cols.size(); ++c) s += "---:|";
-    return s;
-  }() + "\n";
-  viz::HtmlTable success_html{"Success rate (%): ours (mean ± se) and the paper's", header, {}};
-  for (const auto& p : rows) {
+  viz::HtmlTable t{"Success rate (%): ours (mean ± se) and the paper's", header, {}};
+  for (const auto& p : g.rows) {
     std::vector<std::string> r = {planner_title(p)}, rp = {planner_title(p) + " (paper)"};
     auto pit = in.paper.success.find(p);
     for (size_t c = 0; c < cols.size(); ++c) {
-      std::string cell = pm(ours[p][c]);
+      const Cell& ours = g.success.at(p)[c];
+      std::string cell = pm(ours);
       if (pit != in.paper.success.end()) {
-        if (departs(ours[p][c].mean, ours[p][c].se, pit->second[c])) cell += " †";
+        if (departs(ours.mean, ours.se, pit->second[c])) cell += " †";
         rp.push_back(fmt::format("{:.1f}", pit->second[c]));
       }
       r.push_back(cell);
     }
-    md += md_row(r);
-    success_html.rows.push_back(r);
-    if (pit != in.paper.success.end()) {
-      md += md_row(rp);
-      success_html.rows.push_back(rp);
-    }
+    t.rows.push_back(r);
+    if (pit != in.paper.success.end()) t.rows.push_back(rp);
   }
-  md += "\n## DoorKey D=6 error breakdown (% of episodes)\n\n";
-  std::vector<std::string> bheader = {"planner"};
-  for (const auto& b : in.paper.breakdown_columns) bheader.push_back(breakdown_title(b));
-  md += md_row(bheader);
-  md += "|---|" + [&] {
-    std::string s;
-    for (size_t b = 0; b < in.paper.breakdown_columns.size(); ++b) s += "---:|";
-    return s;
-  }() + "\n";
-  viz::HtmlTable breakdown_html{"DoorKey D=6 error breakdown (% of episodes)", bheader, {}};
-  for (const auto& p : rows) {
+  return t;
+}
+
+viz::HtmlTable breakdown_table(const TableInputs& in, const GridCells& g) {
+  const auto header = breakdown_header(in.paper.breakdown_columns);
+  viz::HtmlTable t{"DoorKey D=6 error breakdown (% of episodes)", header, {}};
+  for (const auto& p : g.rows) {
     std::vector<std::string> r = {planner_title(p)}, rp = {planner_title(p) + " (paper)"};
     auto pit = in.paper.doorkey_d6_breakdown.find(p);
     for (size_t b = 0; b < in.paper.breakdown_columns.size(); ++b) {
-      r.push_back(pm(breakdown[p][b]));
+      r.push_back(pm(g.breakdown.at(p)[b]));
       if (pit != in.paper.doorkey_d6_breakdown.end()) rp.push_back(opt_pct(pit->second[b]));
     }
-    md += md_row(r);
-    breakdown_html.rows.push_back(r);
-    if (pit != in.paper.doorkey_d6_breakdown.end()) {
-      md += md_row(rp);
-      breakdown_html.rows.push_back(rp);
-    }
+    t.rows.push_back(r);
+    if (pit != in.paper.doorkey_d6_breakdown.end()) t.rows.push_back(rp);
   }
-  md += "\n## Notes\n\n";
-  for (const auto& n : notes) md += "- " + n + "\n";
-  md += "\n## Provenance\n\n";
-  md += fmt::format("- revision `{}`, host `{}`, {}\n", revision, in.provenance.value("host", ""),
-                    when);
-  md += fmt::format("- seeds: {}\n", in.provenance.value("seeds", json::object()).dump());
-  for (const auto& [k, v] : data.items()) {
-    md += fmt::format("- data `{}`: sha256 `{}`\n", v["path"].get<std::string>(),
-                      v["sha256"].get<std::string>());
-  }
-  for (const auto& [k, v] : models.items()) {
-    md += fmt::format("- model `{}` (best epoch {} of {}): sha256 `{}`\n",
-                      v["path"].get<std::string>(), v["best_epoch"].get<int>(),
-                      v["epochs"].get<int>(), v["sha256"].get<std::string>());
-  }
-  t.markdown = md;
+  return t;
+}
 
-  // ---- report.html ----
+std::string grid_markdown(const TableInputs& in, const json& j, const viz::HtmlTable& success,
+                          const viz::HtmlTable& breakdown, const std::vector<std::string>& notes) {
+  std::string md;
+  md += fmt::format("# Grid table: ours beside the paper's ({} scale)\n\n", in.scale.name);
+  md += fmt::format("`{}` at revision `{}`, {}.\n\n", in.provenance.value("command", ""),
+                    in.provenance.value("git_revision", "unknown"),
+                    in.provenance.value("time_utc", ""));
+  md += fmt::format(
+      "Success rate in %, mean ± standard error over {} evaluation seeds x {} trials; the "
+      "paper's number on the row below ours.\n\n",
+      in.scale.seeds, in.scale.trials);
+  md += markdown_table(success);
+  md += "\n## DoorKey D=6 error breakdown (% of episodes)\n\n";
+  md += markdown_table(breakdown);
+  md += markdown_notes_and_provenance(notes, j["provenance"]);
+  return md;
+}
+
+std::string grid_html(const TableInputs& in, const GridCells& g, const json& j,
+                      const viz::HtmlTable& success, const viz::HtmlTable& breakdown,
+                      const std::vector<std::string>& notes) {
   viz::HtmlReport r(fmt::format("rpn reproduce grid: {} scale", in.scale.name));
-  r.paragraph(fmt::format("{} — revision {}, {}.", command, revision, when));
+  r.paragraph(fmt::format("{} — revision {}, {}.", in.provenance.value("command", ""),
+                          in.provenance.value("git_revision", "unknown"),
+                          in.provenance.value("time_utc", "")));
   r.heading("Success rate per column");
-  r.table(success_html);
-  r.begin_row();
+  r.table(success);
   std::vector<std::string> groups;
-  for (const auto& c : cols) groups.push_back(c.short_title);
-  for (const auto& p : rows) {
-    viz::BarChart chart;
-    chart.title = planner_title(p) + ": success (%)";
-    chart.y_label = "success %";
-    chart.groups = groups;
-    viz::BarSeries o{"ours (± se)", kOurs, {}, {}};
-    for (const auto& c : ours[p]) {
-      o.values.push_back(c.mean);
-      o.errors.push_back(c.se);
-    }
-    chart.series.push_back(o);
+  for (const auto& c : grid_columns()) groups.push_back(c.short_title);
+  std::vector<BarRow> bars;
+  for (const auto& p : g.rows) {
+    BarRow b{planner_title(p) + ": success (%)", g.success.at(p), std::nullopt};
     if (auto pit = in.paper.success.find(p); pit != in.paper.success.end()) {
-      viz::BarSeries ps{"paper", kPaper, {}, {}};
-      for (double v : pit->second) ps.values.push_back(v);
-      chart.series.push_back(ps);
+      b.paper.emplace(pit->second.begin(), pit->second.end());
     }
-    r.bar_chart(chart);
+    bars.push_back(b);
   }
-  r.end_row();
+  bar_chart_row(r, groups, "success %", bars);
   r.heading("DoorKey D=6 error breakdown");
-  r.table(breakdown_html);
-  r.begin_row();
+  r.table(breakdown);
   std::vector<std::string> bgroups;
   for (const auto& b : in.paper.breakdown_columns) bgroups.push_back(breakdown_title(b));
-  for (const auto& p : rows) {
-    viz::BarChart chart;
-    chart.title = planner_title(p) + ": D=6 outcomes (%)";
-    chart.y_label = "% of episodes";
-    chart.groups = bgroups;
-    viz::BarSeries o{"ours (± se)", kOurs, {}, {}};
-    for (const auto& c : breakdown[p]) {
-      o.values.push_back(c.mean);
-      o.errors.push_back(c.se);
-    }
-    chart.series.push_back(o);
+  bars.clear();
+  for (const auto& p : g.rows) {
+    BarRow b{planner_title(p) + ": D=6 outcomes (%)", g.breakdown.at(p), std::nullopt};
     if (auto pit = in.paper.doorkey_d6_breakdown.find(p);
         pit != in.paper.doorkey_d6_breakdown.end()) {
-      chart.series.push_back({"paper", kPaper, pit->second, {}});
+      b.paper = pit->second;
     }
-    r.bar_chart(chart);
+    bars.push_back(b);
   }
-  r.end_row();
+  bar_chart_row(r, bgroups, "% of episodes", bars);
   r.heading("Training curves");
   r.paragraph(
       "Loss (sum of the head means) per epoch from each run's metrics.jsonl: training solid, "
       "held-out validation dashed (same colour). DK = DoorKey, RG = RoomGoal in the charts.");
-  r.begin_row();
-  for (const std::string domain : {"doorkey", "roomgoal"}) {
-    viz::LineChart chart;
-    chart.title = fmt::format("{} models: loss per epoch", domain);
-    chart.x_label = "epoch";
-    chart.y_label = "loss";
-    size_t color = 0;
-    for (const auto& p : learned_planners()) {
-      auto it = in.metrics.find(domain + "-" + p);
-      if (it == in.metrics.end()) continue;
-      viz::LineSeries tr{planner_title(p), kRunColors[color % 4], {}, false, true};
-      viz::LineSeries va{planner_title(p) + " validation", kRunColors[color % 4], {}, true, false};
-      for (const auto& line : it->second) {
-        const double epoch = line.value("epoch", 0);
-        const json train = line.value("train", json::object());
-        const json val = line.value("val", json::object());
-        if (train.contains("loss") && train["loss"].is_number()) {
-          tr.points.emplace_back(epoch, train["loss"].get<double>());
-        }
-        if (val.contains("loss") && val["loss"].is_number()) {
-          va.points.emplace_back(epoch, val["loss"].get<double>());
-        }
-      }
-      chart.series.push_back(tr);
-      chart.series.push_back(va);
-      ++color;
-    }
-    r.line_chart(chart);
-  }
-  r.end_row();
-  r.heading("Notes");
-  for (const auto& n : notes) r.paragraph(n);
-  r.heading("Stages");
-  viz::HtmlTable st{"", {"stage", "reused", "seconds"}, {}};
-  for (const auto& s : in.stages) {
-    st.rows.push_back({s.name, s.reused ? "yes" : "no", fmt::format("{:.1f}", s.seconds)});
-  }
-  r.table(st);
-  r.heading("Provenance");
-  r.preformatted(j["provenance"].dump(2));
-  t.html = r.html();
+  training_curves(r, in.metrics, {"doorkey", "roomgoal"}, learned_planners());
+  report_tail(r, notes, in.stages, j["provenance"]);
+  return r.html();
+}
+
+}  // namespace
+
+Result<Tables> build_tables(const TableInputs& in) {
+  auto g = grid_cells(in);
+  if (!g.ok()) return g.error();
+  const auto notes = grid_notes(in);
+  Tables t;
+  t.table = grid_json(in, *g, notes);
+  const auto success = success_table(in, *g);
+  const auto breakdown = breakdown_table(in, *g);
+  t.markdown = grid_markdown(in, t.table, success, breakdown, notes);
+  t.html = grid_html(in, *g, t.table, success, breakdown, notes);
   return t;
 }
 

@@ -11,6 +11,7 @@
 #include "rpn/base/result.h"
 #include "rpn/reproduce/grid_reproduce.h"
 #include "rpn/reproduce/paper.h"
+#include "rpn/reproduce/report_parts.h"
 
 namespace rpn::reproduce {
 
@@ -24,10 +25,6 @@ struct GridColumn {
 };
 // doorkey-d2, -d4, -d6, roomgoal-kd, -dg, -kdg (grid.md 10).
 const std::vector<GridColumn>& grid_columns();
-// The learned rows in the paper's order: e2e, rp-only, ss-only, rpn.
-const std::vector<std::string>& learned_planners();
-// "RPN", "SS-only", "RP-only", "E2E", "Oracle".
-std::string planner_title(const std::string& planner);
 
 struct TableInputs {
   ReproduceScale scale;
@@ -51,6 +48,10 @@ struct Tables {
 // Ours beside the paper's: |ours - paper| > se + 0.05 (the paper rounds to 0.1) is a departure,
 // marked in the markdown and listed in the JSON.
 bool departs(double ours, double se, double paper);
+// The same rule against a paper number with its own standard error and possibly a bound
+// ("<0.1": the interval [0, 0.1)): a departure when ours is farther than se + paper_se + 0.05
+// from the paper's interval.
+bool departs(double ours, double se, const PaperNumber& paper, double paper_se);
 
 // Errors: an eval file missing for a column and planner, or without the expected fields.
 Result<Tables> build_tables(const TableInputs& in);

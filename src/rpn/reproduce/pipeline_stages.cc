@@ -1,0 +1,331 @@
+#include "rpn/reproduce/pipeline_stages.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <sstream>
+
+#include "rpn/base/files.h"
+#include "rpn/base/provenance.h"
+#include "rpn/data/dataset.h"
+#include "rpn/data/generate.h"
+#include "rpn/models/model_config.h"
+#include "rpn/planning/ground_truth_oracle.h"
+#include "rpn/planning/learned/learned_planners.h"
+#include "rpn/reproduce/tables.h"
+#include "rpn/train/train_data.h"
+
+namespace rpn::reproduce {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+constexpr int kMaxTries = 1000;
+constexpr int kShardSize = 250;
+}  // namespace
+
+// ---- data -------------------------------------------------------------------------------------
+
+Result<json> run_data_stage(StageCache& cache, const envs::TaskRegistry& registry,
+                            const ReproduceOptions& o, const DataStage& d) {
+  const fs::path out = o.out / "data" / (d.key + ".h5");
+  json config = {{"stage", "data"},
+                 {"task", d.task},
+                 {"demos", d.demos},
+                 {"seed", d.seed},
+                 {"max_tries", kMaxTries},
+                 {"shard_size", kShardSize},
+                 {"format_version", data::kFormatVersion}};
+  if (d.teleport) config["teleport"] = true;
+  auto info =
+      cache.run({fmt::format("data {}", d.key), out, {out}, config, {}}, [&]() -> Result<json> {
+        std::error_code ec;
+        fs::remove(out, ec);  // a stale or foreign file; matching shards of an interrupted run stay
+        data::GenerateOptions g;
+        g.task = d.task;
+        g.demos = d.demos;
+        g.seed = d.seed;
+        g.workers = o.workers;
+        g.out = out;
+        g.force = o.force;
+        g.shard_size = kShardSize;
+        g.max_tries = kMaxTries;
+        g.quiet = o.quiet;
+        g.teleport = d.teleport;
+        RPN_RETURN_IF_ERROR(g.validate());
+        auto stats = data::generate_dataset(registry, g);
+        if (!stats.ok()) return stats.error();
+        json j = {{"demos", stats->demos},
+                  {"steps", stats->steps},
+                  {"actions", stats->actions},
+                  {"rejected", stats->rejected},
+                  {"mean_actions", stats->mean_actions()}};
+        if (d.annotate) RPN_RETURN_IF_ERROR(d.annotate(out, j));
+        return j;
+      });
+  if (!info.ok()) return info.error();
+  const std::string rel = cache.rel(out);
+  (*info)["path"] = rel;
+  (*info)["sha256"] = (*info)["outputs"][rel];
+  (*info)["seed"] = d.seed;
+  (*info)["task"] = d.task;
+  return info;
+}
+
+// ---- training ---------------------------------------------------------------------------------
+
+Result<train::TrainInputs> TrainData::inputs(const fs::path& out, const json& train,
+                                             const json& val) {
+  const fs::path tp = out / train["path"].get<std::string>();
+  const fs::path vp = out / val["path"].get<std::string>();
+  const std::string key = tp.string() + " " + vp.string();
+  if (auto it = opened_.find(key); it != opened_.end()) return it->second;
+  auto in = train::open_train_inputs(tp, vp);
+  if (!in.ok()) return in.error();
+  // The stage records pin the bytes; this guards against a file changed since its stage.
+  const std::string task = train["task"].get<std::string>();
+  if (in->task != task) {
+    return Error{fmt::format("{}: holds task '{}', expected '{}'", tp.string(), in->task, task)};
+  }
+  if (in->train_sha256 != train["sha256"].get<std::string>() ||
+      in->val_sha256 != val["sha256"].get<std::string>()) {
+    return Error{fmt::format("{} or {} changed since its data stage", tp.string(), vp.string())};
+  }
+  opened_[key] = *in;
+  return in;
+}
+
+namespace {
+
+json train_report_json(const train::TrainReport& r) {
+  return json{{"epochs_done", r.epochs_done},     {"best_epoch", r.best_epoch},
+              {"best_val_loss", r.best_val_loss}, {"steps", r.steps},
+              {"train_seconds", r.train_seconds}, {"train_cpu_seconds", r.train_cpu_seconds}};
+}
+
+}  // namespace
+
+Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, TrainData& data,
+                             const TrainStage& s) {
+  auto kind = models::parse_model_kind(s.kind);
+  if (!kind.ok()) return kind.error();
+  const fs::path dir = o.out / "runs" / s.dir;
+  const fs::path best = dir / "best.pt", metrics = dir / "metrics.jsonl";
+
+  train::TrainOptions t;
+  t.kind = *kind;
+  t.out = dir;
+  t.epochs = o.scale.epochs;
+  t.seed = o.seed;
+  t.workers = o.workers > 1 ? o.workers - 1 : 0;
+  t.quiet = o.quiet;
+  t.stop_after = o.train_stop_after;
+  // Results do not depend on workers/threads (trainer.h), so the config leaves them out.
+  json config = t.to_json();
+  config.erase("workers");
+  config.erase("threads");
+  config["stage"] = "train";
+  config["domain"] = s.domain;
+  config["train_sha256"] = s.train["sha256"];
+  config["val_sha256"] = s.val["sha256"];
+
+  auto work = [&]() -> Result<json> {
+    auto in = data.inputs(o.out, s.train, s.val);
+    if (!in.ok()) return in.error();
+    // An interrupted run of this config resumes; anything else in `dir` is replaced. The marker
+    // lives beside `dir`, so replacing `dir` keeps it.
+    const bool resumable = cache.can_resume(dir, config);
+    RPN_RETURN_IF_ERROR(cache.mark_pending(dir, config));
+    Result<train::TrainReport> report = Error{""};
+    if (resumable) {
+      t.resume = true;
+      report = train::train_model(t, *in);
+      if (report.ok()) {
+        cache.log(
+            fmt::format("{}   resumed the interrupted run in {}", cache.tag(), cache.rel(dir)));
+      } else {
+        cache.log(fmt::format("{}   resume failed ({}); retraining", cache.tag(),
+                              report.error().message));
+      }
+    }
+    if (!resumable || !report.ok()) {
+      t.resume = false;
+      t.force = fs::exists(dir);
+      RPN_RETURN_IF_ERROR(t.validate());
+      report = train::train_model(t, *in);
+    }
+    if (!report.ok()) return report.error();
+    if (report->epochs_done < t.epochs) {
+      return Error{fmt::format("stopped after epoch {} of {} (a rerun resumes)",
+                               report->epochs_done, t.epochs)};
+    }
+    return train_report_json(*report);
+  };
+  auto info = cache.run({s.name, best, {best, metrics}, config, dir}, work);
+  if (!info.ok()) return info.error();
+  (*info)["path"] = cache.rel(best);
+  (*info)["sha256"] = (*info)["outputs"][cache.rel(best)];
+  (*info)["metrics"] = cache.rel(metrics);
+  return info;
+}
+
+Result<std::map<std::string, std::vector<json>>> read_metrics(
+    const fs::path& out, const std::map<std::string, json>& models) {
+  std::map<std::string, std::vector<json>> all;
+  for (const auto& [key, model] : models) {
+    const std::string path = model["metrics"].get<std::string>();
+    auto text = read_file(out / path);
+    if (!text.ok()) return Error{fmt::format("{}: {}", key, text.error().message)};
+    std::vector<json>& lines = all[key];
+    std::istringstream ss(*text);
+    std::string line;
+    while (std::getline(ss, line)) {
+      if (line.empty()) continue;
+      try {
+        lines.push_back(json::parse(line));
+      } catch (const json::exception&) {
+        return Error{fmt::format("{}: {}: a line is not JSON", key, path)};
+      }
+    }
+  }
+  return all;
+}
+
+// ---- evaluation -------------------------------------------------------------------------------
+
+namespace {
+
+// The planner factory of one evaluation: the oracle, or the trained model of `stage.model`.
+Result<eval::PlannerFactory> planner_factory(const envs::TaskRegistry& registry,
+                                             const fs::path& out, const EvalStage& s,
+                                             const planning::PlanOptions& plan, json& model) {
+  auto probe = registry.make(s.task);
+  if (!probe.ok()) return probe.error();
+  (*probe)->reset(0);
+  if (s.planner == "oracle") {
+    const symbolic::DomainPtr domain = (*probe)->domain();
+    return eval::PlannerFactory(
+        [domain, plan]() { return planning::make_oracle_planner(domain, plan); });
+  }
+  const fs::path path = out / s.model["path"].get<std::string>();
+  auto loaded = planning::learned::load_planner_model(path, **probe);
+  if (!loaded.ok()) return loaded.error();
+  if (loaded->planner_name != s.planner) {
+    return Error{fmt::format("{} holds a '{}' model, expected '{}'", path.string(),
+                             loaded->planner_name, s.planner)};
+  }
+  model = loaded->provenance;
+  model["path"] = s.model["path"];
+  model["sha256"] = s.model["sha256"];
+  auto shared = loaded->model;
+  return eval::PlannerFactory(
+      [shared, plan]() { return planning::learned::make_learned_planner(shared, plan); });
+}
+
+}  // namespace
+
+Result<json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registry,
+                            const ReproduceOptions& o, const EvalStage& s) {
+  const bool oracle = s.planner == "oracle";
+  planning::PlanOptions plan;
+  plan.serialize.mode = planning::SerializationMode::kPaper;
+  const eval::EvalOptions& e = s.eval;
+  json config = {{"stage", "eval"},
+                 {"task", s.task},
+                 {"planner", s.planner},
+                 {"model_sha256", oracle ? json(nullptr) : s.model["sha256"]},
+                 {"trials", e.trials},
+                 {"seeds", e.seeds},
+                 {"first_seed", e.first_seed},
+                 {"max_planner_calls", e.max_planner_calls},
+                 {"max_expert_tries", e.max_expert_tries},
+                 {"serialization", "paper"},
+                 {"max_depth", plan.max_depth}};
+  for (const auto& [k, v] : s.extra_config.items()) config[k] = v;
+  auto info = cache.run({s.name, s.out, {s.out}, config, {}}, [&]() -> Result<json> {
+    RPN_RETURN_IF_ERROR(e.validate());
+    RPN_RETURN_IF_ERROR(plan.validate());
+    json model = nullptr;
+    auto factory = planner_factory(registry, o.out, s, plan, model);
+    if (!factory.ok()) return factory.error();
+    const std::string task = s.task;
+    auto report = eval::evaluate(
+        e, [&registry, task]() { return registry.make(task); }, *factory);
+    if (!report.ok()) return report.error();
+    const json j = eval::report_to_json(*report, provenance_json(o.command_line), model);
+    RPN_RETURN_IF_ERROR(write_file_atomic(s.out, j.dump(2) + "\n"));
+    return json{{"success_rate", j["success_rate"]}, {"wall_seconds", report->wall_seconds}};
+  });
+  if (!info.ok()) return info.error();
+  auto text = read_file(s.out);
+  if (!text.ok()) return text.error();
+  json results;
+  try {
+    results = json::parse(*text);
+  } catch (const json::exception& ex) {
+    return Error{fmt::format("{}: not JSON ({})", s.out.string(), ex.what())};
+  }
+  results["path"] = cache.rel(s.out);
+  results["sha256"] = (*info)["outputs"][cache.rel(s.out)];
+  return results;
+}
+
+}  // namespace rpn::reproduce
+
+namespace rpn::reproduce {
+
+Status check_paper_layout(const std::vector<std::string>& columns,
+                          const std::vector<std::string>& expected,
+                          const std::vector<std::string>& rows) {
+  if (columns.size() != expected.size()) {
+    return Error{
+        fmt::format("paper numbers: {} columns, expected {}", columns.size(), expected.size())};
+  }
+  for (size_t c = 0; c < columns.size(); ++c) {
+    if (columns[c] != expected[c]) {
+      return Error{fmt::format("paper numbers: column {} is '{}', expected '{}'", c, columns[c],
+                               expected[c])};
+    }
+  }
+  for (const auto& p : learned_planners()) {
+    if (std::find(rows.begin(), rows.end(), p) == rows.end()) {
+      return Error{fmt::format("paper numbers: no success row '{}'", p)};
+    }
+  }
+  return ok_status();
+}
+
+nlohmann::json run_provenance(const ReproduceOptions& o) {
+  json prov = provenance_json(o.command_line);
+  std::vector<uint64_t> eval_seeds;
+  for (int s = 0; s < o.scale.seeds; ++s) eval_seeds.push_back(o.seed + static_cast<uint64_t>(s));
+  prov["seeds"] = {{"train_data", o.seed},
+                   {"val_data", o.seed + kValSeedOffset},
+                   {"training", o.seed},
+                   {"eval", eval_seeds}};
+  return prov;
+}
+
+Status write_tables(const ReproduceOptions& o, const StageCache& cache, const Tables& tables,
+                    double wall_seconds, ReproduceResult& result) {
+  result.stages = cache.stages();
+  result.table = tables.table;
+  result.table_text = tables.markdown;
+  result.table_md = o.out / "table.md";
+  result.table_json = o.out / "table.json";
+  result.report_html = o.out / "report.html";
+  result.wall_seconds = wall_seconds;
+  const int reused = cache.reused();
+  result.table["timing"] = {{"wall_seconds", result.wall_seconds}, {"reused_stages", reused}};
+  RPN_RETURN_IF_ERROR(write_file_atomic(result.table_md, tables.markdown));
+  RPN_RETURN_IF_ERROR(write_file_atomic(result.table_json, result.table.dump(2) + "\n"));
+  RPN_RETURN_IF_ERROR(write_file_atomic(result.report_html, tables.html));
+  cache.log(fmt::format("wrote {}, {}, {} ({} of {} stages reused, {:.1f} s)",
+                        result.table_md.string(), result.table_json.string(),
+                        result.report_html.string(), reused, result.stages.size(),
+                        result.wall_seconds));
+  return ok_status();
+}
+
+}  // namespace rpn::reproduce

@@ -1,0 +1,115 @@
+#pragma once
+// The data, training and evaluation stages that `rpn reproduce grid` and `rpn reproduce kitchen`
+// share, each one StageCache stage around a library call (data::generate_dataset,
+// train::train_model, eval::evaluate). The pipelines only choose tasks, sizes and file names.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "rpn/base/result.h"
+#include "rpn/envs/task_registry.h"
+#include "rpn/eval/evaluate.h"
+#include "rpn/reproduce/grid_reproduce.h"
+#include "rpn/reproduce/stage_cache.h"
+#include "rpn/train/trainer.h"
+
+namespace rpn::reproduce {
+
+// ---- data -------------------------------------------------------------------------------------
+
+struct DataStage {
+  std::string key;        // "doorkey-train": the file data/<key>.h5 and the stage name
+  std::string task;       // the registered task generated
+  int64_t demos = 0;      // demonstrations
+  uint64_t seed = 0;      // generation seed
+  bool teleport = false;  // kitchen: no motion planning (recorded in the config when set)
+  // Optional: adds fields to the stage info from the finished file (the RoomGoal mix).
+  std::function<Status(const std::filesystem::path&, nlohmann::json&)> annotate;
+};
+
+// Returns the stage info plus "path" (relative), "sha256", "seed" and "task".
+Result<nlohmann::json> run_data_stage(StageCache& cache, const envs::TaskRegistry& registry,
+                                      const ReproduceOptions& options, const DataStage& stage);
+
+// ---- training ---------------------------------------------------------------------------------
+
+// Training inputs opened once for the several models trained on them (streamed step stores,
+// train::open_train_inputs); the one place where dataset files become train::TrainInputs.
+class TrainData {
+ public:
+  // `train` / `val`: data stage infos (path relative to `out`, sha256, task). Errors: the
+  // reader's, a file of another task than its stage recorded, or hashes that differ from the
+  // stage records.
+  Result<train::TrainInputs> inputs(const std::filesystem::path& out, const nlohmann::json& train,
+                                    const nlohmann::json& val);
+  void clear() { opened_.clear(); }
+
+ private:
+  std::map<std::string, train::TrainInputs> opened_;  // "<train path> <val path>" -> inputs
+};
+
+struct TrainStage {
+  std::string name;           // "train doorkey rpn"
+  std::string dir;            // run directory under runs/: "doorkey-rpn"
+  std::string kind;           // "rpn", "ss-only", "rp-only", "e2e"
+  std::string domain;         // recorded in the config
+  nlohmann::json train, val;  // data stage infos
+};
+
+// Trains into runs/<dir> (best.pt, metrics.jsonl); an interrupted run of the same config resumes
+// from its last epoch checkpoint. Returns the stage info plus "path" (best.pt), "sha256",
+// "metrics".
+Result<nlohmann::json> run_train_stage(StageCache& cache, const ReproduceOptions& options,
+                                       TrainData& data, const TrainStage& stage);
+
+// The metrics.jsonl lines of every trained model (train stage infos by key), by the same keys.
+Result<std::map<std::string, std::vector<nlohmann::json>>> read_metrics(
+    const std::filesystem::path& out, const std::map<std::string, nlohmann::json>& models);
+
+// ---- evaluation -------------------------------------------------------------------------------
+
+struct EvalStage {
+  std::string name;             // "eval doorkey-d6 rpn"
+  std::string task;             // the registered task
+  std::string planner;          // "rpn", ..., or "oracle"
+  std::filesystem::path out;    // the results JSON
+  nlohmann::json model;         // train stage info of the model; null for the oracle
+  eval::EvalOptions eval;       // trials, seeds, first seed, workers, progress
+  nlohmann::json extra_config;  // fields added to the stage config (e.g. the controller)
+};
+
+// Returns the results JSON (eval::report_to_json) plus "path" (relative) and "sha256".
+Result<nlohmann::json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registry,
+                                      const ReproduceOptions& options, const EvalStage& stage);
+
+}  // namespace rpn::reproduce
+
+namespace rpn::reproduce {
+
+// ---- the end of a pipeline ----------------------------------------------------------------------
+
+// Validation data seed = seed + kValSeedOffset (docs/decisions.md D-5, R-2).
+inline constexpr uint64_t kValSeedOffset = 1000000;
+
+// The paper file's columns must be `expected` in order, with a success row for every learned
+// planner (`rows`: the planners it has); the file could be edited.
+Status check_paper_layout(const std::vector<std::string>& columns,
+                          const std::vector<std::string>& expected,
+                          const std::vector<std::string>& rows);
+
+// provenance_json plus "seeds" {train_data, val_data, training, eval [...]}.
+nlohmann::json run_provenance(const ReproduceOptions& options);
+
+// The tables of a finished pipeline: fills `result` (stages, tables, timing) and writes
+// table.md, table.json and report.html atomically into options.out.
+struct Tables;
+Status write_tables(const ReproduceOptions& options, const StageCache& cache, const Tables& tables,
+                    double wall_seconds, ReproduceResult& result);
+
+}  // namespace rpn::reproduce
