@@ -20,25 +20,6 @@ namespace rpn::cli {
 
 namespace {
 
-// Records the CPU time of every planner call (the calling thread's, so other processes on a
-// shared machine do not inflate it), next to the wall-time latency the evaluation reports.
-class CpuTimedPlanner final : public planning::Planner {
- public:
-  CpuTimedPlanner(std::unique_ptr<planning::Planner> inner, std::vector<double>* cpu_ms)
-      : inner_(std::move(inner)), cpu_ms_(cpu_ms) {}
-  std::string_view name() const override { return inner_->name(); }
-  planning::PlanResult plan(const envs::Env& env, const symbolic::Goal& goal) override {
-    const double t0 = thread_cpu_seconds();
-    auto r = inner_->plan(env, goal);
-    cpu_ms_->push_back(1e3 * (thread_cpu_seconds() - t0));
-    return r;
-  }
-
- private:
-  std::unique_ptr<planning::Planner> inner_;
-  std::vector<double>* cpu_ms_;
-};
-
 // Nearest-rank percentile, q in [0, 1], of an unsorted copy.
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -55,35 +36,24 @@ int run_one(const Context& ctx, const std::string& task, int episodes,
   o.first_seed = 12345;  // a bench seed, not a reported evaluation seed
   o.workers = 1;
   const auto& registry = ctx.tasks;
-  std::vector<double> cpu_ms;
-  const auto factory = sel.factory;
-  auto timed = [&cpu_ms, factory]() -> Result<std::unique_ptr<planning::Planner>> {
-    auto p = factory();
-    if (!p.ok()) return p.error();
-    return std::unique_ptr<planning::Planner>(
-        std::make_unique<CpuTimedPlanner>(std::move(*p), &cpu_ms));
-  };
   auto r = eval::evaluate(
-      o, [&registry, task]() { return registry.make(task); }, timed);
+      o, [&registry, task]() { return registry.make(task); }, sel.factory);
   if (!r.ok()) return report_error("bench eval", r.error(), kExitFailure);
-  double planning_cpu = 0;
-  for (double x : cpu_ms) planning_cpu += x / 1e3;
   std::printf(
       "%-8s %-12s %5d episodes  %8.1f episodes/cpu-s  success %5.1f %%  "
-      "plan p50 %.4f ms  p99 %.4f ms  (%lld decisions, %.1f calls/episode)\n"
-      "%-8s %-12s plan cpu p50 %.4f ms  p99 %.4f ms  planning %.1f %% of %.2f cpu-s\n",
+      "plan p50 %.4f ms  p99 %.4f ms  (%lld decisions, %.1f calls/episode)\n",
       sel.name.c_str(), task.c_str(), episodes, episodes / r->cpu_seconds,
       100 * r->success_rate.mean, r->latency_p50_ms, r->latency_p99_ms,
-      static_cast<long long>(r->decisions), r->planner_calls.mean, "", "", percentile(cpu_ms, 0.5),
-      percentile(cpu_ms, 0.99), r->cpu_seconds > 0 ? 100 * planning_cpu / r->cpu_seconds : 0.0,
-      r->cpu_seconds);
+      static_cast<long long>(r->decisions), r->planner_calls.mean);
   return kExitOk;
 }
 
 // The planner called before every macro of expert episodes (the states a successful planner
-// passes through, whatever the checkpoint's quality): per-decision CPU and wall latency. An
-// untrained or weak checkpoint ends its own episodes after one or two calls, each on a fresh
-// scene; this measures the steady state, where few crops change between decisions.
+// passes through, whatever the checkpoint's quality): per-decision CPU time of the calling thread
+// (robust on a shared machine; reading it costs ~2 us, a system call, included in these numbers
+// only) and wall time. An untrained or weak checkpoint ends its own episodes after one or two
+// calls, each on a fresh scene; this measures the steady state, where few crops change between
+// decisions.
 int run_along_expert(const Context& ctx, const std::string& task, int episodes,
                      const PlannerSelection& sel) {
   auto env_r = ctx.tasks.make(task);
@@ -142,7 +112,7 @@ int bench_eval(const Context& ctx) {
   auto probe = ctx.tasks.make(task);
   if (!probe.ok()) return report_error("bench eval", probe.error());
   (*probe)->reset(0);
-  // Kitchen episodes run OMPL motion planning and take ~0.1 s each; grid ones ~1 ms.
+  // Kitchen episodes plan every motion with OMPL: orders of magnitude slower than grid ones.
   const bool kitchen = (*probe)->task().domain == "kitchen";
   auto episodes = flags->has("episodes") ? flags->get_int("episodes", 1, 10'000'000)
                                          : Result<int64_t>(kitchen ? 20 : 500);

@@ -72,37 +72,7 @@ void expect_parity(const std::filesystem::path& path, const envs::Env& env,
     for (int q = 0; q < 3; ++q) {
       // The task's goal, then sparse random goals (a kitchen goal has a few of its 1710 cells).
       const auto classes = q == 0 ? goal_classes : random_classes(rng, d.num_cells(), 0.004 * q);
-      if (kind == ModelKind::kRpn || kind == ModelKind::kRpOnly) {
-        auto ref = pred->preimage_reachable(classes);
-        std::vector<float> pre(ref.preimage.size()), reach(2);
-        fast.preimage_reachable(classes, pre, reach);
-        expect_close(ref.preimage, pre, "preimage");
-        expect_close({ref.reachable[0], ref.reachable[1]}, reach, "reachable");
-      }
-      if (kind == ModelKind::kSsOnly || kind == ModelKind::kE2e) {
-        auto ref = pred->subgoal(classes);
-        std::vector<float> out(ref.size());
-        fast.subgoal(classes, out);
-        expect_close(ref, out, "subgoal");
-      }
-      if (kind == ModelKind::kRpOnly) {
-        auto ref = pred->focus(classes);
-        std::vector<float> out(ref.size());
-        fast.focus(classes, out);
-        expect_close(ref, out, "focus");
-      }
-      if (kind == ModelKind::kRpn || kind == ModelKind::kSsOnly) {
-        const auto goal = symbolic::Goal::from_classes(d, classes);
-        if (goal.size() < 2) continue;
-        auto ref_s = pred->satisfied(goal.atoms());
-        std::vector<float> sat(ref_s.size());
-        fast.satisfied(goal.atoms(), sat);
-        expect_close(ref_s, sat, "satisfied");
-        auto ref_d = pred->dependency(goal.atoms());
-        std::vector<float> dep(ref_d.size());
-        fast.dependency(goal.atoms(), dep);
-        expect_close(ref_d, dep, "dependency");
-      }
+      expect_heads_match(*pred, fast, d, classes);
     }
   }
 }

@@ -16,6 +16,7 @@
 #include "rpn/envs/env.h"
 #include "rpn/models/checkpoint.h"
 #include "rpn/models/modules.h"
+#include "rpn/models/predictor.h"
 #include "rpn/symbolic/goal.h"
 #include "test_util.h"
 
@@ -60,6 +61,46 @@ inline void expect_close(const std::vector<float>& a, std::span<const float> b, 
   for (size_t i = 0; i < a.size(); ++i) {
     const double tolerance = 1e-5 * std::max(1.0, std::abs(static_cast<double>(a[i])));
     ASSERT_NEAR(a[i], b[i], tolerance) << what << " [" << i << "]";
+  }
+}
+
+// Every head of `kind` on one goal-class vector (set_state already called on both): the plain-C++
+// evaluator `fast` (FastNet or ImageFastNet) against libtorch's `pred`.
+template <typename FastNetT>
+void expect_heads_match(models::Predictor& pred, FastNetT& fast, const symbolic::Domain& d,
+                        const std::vector<uint8_t>& classes) {
+  using models::ModelKind;
+  const ModelKind kind = pred.kind();
+  if (kind == ModelKind::kRpn || kind == ModelKind::kRpOnly) {
+    auto ref = pred.preimage_reachable(classes);
+    std::vector<float> pre(ref.preimage.size()), reach(2);
+    fast.preimage_reachable(classes, pre, reach);
+    expect_close(ref.preimage, pre, "preimage");
+    expect_close({ref.reachable[0], ref.reachable[1]}, reach, "reachable");
+  }
+  if (kind == ModelKind::kSsOnly || kind == ModelKind::kE2e) {
+    auto ref = pred.subgoal(classes);
+    std::vector<float> out(ref.size());
+    fast.subgoal(classes, out);
+    expect_close(ref, out, "subgoal");
+  }
+  if (kind == ModelKind::kRpOnly) {
+    auto ref = pred.focus(classes);
+    std::vector<float> out(ref.size());
+    fast.focus(classes, out);
+    expect_close(ref, out, "focus");
+  }
+  if (kind == ModelKind::kRpn || kind == ModelKind::kSsOnly) {
+    const auto goal = symbolic::Goal::from_classes(d, classes);
+    if (goal.size() < 2) return;
+    auto ref_s = pred.satisfied(goal.atoms());
+    std::vector<float> sat(ref_s.size());
+    fast.satisfied(goal.atoms(), sat);
+    expect_close(ref_s, sat, "satisfied");
+    auto ref_d = pred.dependency(goal.atoms());
+    std::vector<float> dep(ref_d.size());
+    fast.dependency(goal.atoms(), dep);
+    expect_close(ref_d, dep, "dependency");
   }
 }
 
