@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "commands.h"
@@ -63,6 +65,11 @@ int run_along_expert(const Context& ctx, const std::string& task, int episodes,
   if (!planner_r.ok()) return report_error("bench eval", planner_r.error());
   planning::Planner& planner = **planner_r;
   std::vector<double> cpu_ms, wall_ms;
+  // Image observations: how many crops per decision were never seen before in this run (what a
+  // planner's crop cache has to encode, docs/decisions.md E-13).
+  const bool images = env.observe().shape.size() == 4;
+  std::unordered_set<std::string> seen_crops;
+  int64_t new_crops = 0;
   for (int e = 0; e < episodes; ++e) {
     auto inst = envs::draw_solvable(env, derive_seed(12345, "bench-expert", e), 100);
     if (!inst.ok()) return report_error("bench eval", inst.error(), kExitFailure);
@@ -77,6 +84,17 @@ int run_along_expert(const Context& ctx, const std::string& task, int episodes,
       (void)planner.plan(env, *goal);
       cpu_ms.push_back(1e3 * (thread_cpu_seconds() - t0));
       wall_ms.push_back(1e3 * wall.seconds());
+      if (images) {
+        const auto obs = env.observe();
+        const size_t crop = obs.data.size() / static_cast<size_t>(obs.shape[0]);
+        for (size_t o = 0; o < static_cast<size_t>(obs.shape[0]); ++o) {
+          new_crops +=
+              seen_crops.emplace(reinterpret_cast<const char*>(obs.data.data()) + o * crop, crop)
+                      .second
+                  ? 1
+                  : 0;
+        }
+      }
     };
     auto r = envs::run_expert(env, hook);
     if (!r.ok()) {
@@ -85,9 +103,13 @@ int run_along_expert(const Context& ctx, const std::string& task, int episodes,
   }
   std::printf(
       "%-8s %-12s along %d expert episodes: %zu decisions  plan cpu p50 %.4f ms  p99 %.4f ms  "
-      "wall p50 %.4f ms  p99 %.4f ms\n",
+      "wall p50 %.4f ms  p99 %.4f ms",
       sel.name.c_str(), task.c_str(), episodes, cpu_ms.size(), percentile(cpu_ms, 0.5),
       percentile(cpu_ms, 0.99), percentile(wall_ms, 0.5), percentile(wall_ms, 0.99));
+  if (images && !cpu_ms.empty()) {
+    std::printf("  %.1f new crops per decision", static_cast<double>(new_crops) / cpu_ms.size());
+  }
+  std::printf("\n");
   return kExitOk;
 }
 

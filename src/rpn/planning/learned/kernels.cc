@@ -48,12 +48,17 @@ inline __attribute__((always_inline)) void block(int k, const float* a, int lda,
   }
 }
 
-// All rows of C for the columns [j, j + 16Q).
+// All rows of C for the columns [j, j + 16Q): 6-row blocks (6 x 4 vectors = 24 accumulators, plus
+// 4 B vectors and a broadcast: 29 of AVX-512's 32 registers), then 4-row and 1-row blocks.
 template <int Q>
 inline __attribute__((always_inline)) void column_panel(int m, int k, const float* a, int lda,
                                                         const float* b, int ldb, const float* bias,
                                                         float* c, int ldc, bool relu) {
   int i = 0;
+  for (; i + 6 <= m; i += 6) {
+    block<6, Q>(k, a + static_cast<long>(i) * lda, lda, b, ldb, bias,
+                c + static_cast<long>(i) * ldc, ldc, relu);
+  }
   for (; i + 4 <= m; i += 4) {
     block<4, Q>(k, a + static_cast<long>(i) * lda, lda, b, ldb, bias,
                 c + static_cast<long>(i) * ldc, ldc, relu);
@@ -72,6 +77,10 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) vo
   int j = 0;
   for (; j + 64 <= n; j += 64) {
     column_panel<4>(m, k, a, lda, b + j, ldb, bias != nullptr ? bias + j : nullptr, c + j, ldc,
+                    relu);
+  }
+  for (; j + 32 <= n; j += 32) {
+    column_panel<2>(m, k, a, lda, b + j, ldb, bias != nullptr ? bias + j : nullptr, c + j, ldc,
                     relu);
   }
   for (; j + 16 <= n; j += 16) {
