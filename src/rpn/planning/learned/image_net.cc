@@ -422,7 +422,8 @@ Status ImageFastNet::set_state(const envs::Observation& obs) {
     const int h1 = w.reachable.mlp.layers.front().out;
     int null_combo = 0;
     for (int q = p_ - 1; q >= 0; --q) null_combo = null_combo * 3 + symbolic::kNull;
-    std::vector<float> h0(static_cast<size_t>(e_) * h1);
+    std::vector<float>& h0 = rows_h0_;  // (E x h1); a member: 175 KB would be mmap'ed each time
+    h0.resize(static_cast<size_t>(e_) * h1);
     for (int e = 0; e < e_; ++e) {
       float* y = &h0[static_cast<size_t>(e) * h1];
       const float* b = w.reachable.mlp.layers.front().bias.data();
@@ -543,7 +544,8 @@ void ImageFastNet::dependency(std::span<const symbolic::Atom> atoms, std::span<f
     add_entity(head, 0, a.entity, &src[i * h1]);
     add_entity(head, 2, a.entity, &tgt[i * h1]);
   }
-  std::vector<float> h0(k * (k - 1) * h1);
+  std::vector<float>& h0 = rows_h0_;  // (K(K-1) x h1)
+  h0.resize(k * (k - 1) * h1);
   size_t row = 0;
   for (size_t r = 0; r < k; ++r) {
     const auto& a = atoms[r];

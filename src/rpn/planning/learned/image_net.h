@@ -118,7 +118,7 @@ class ImageFastNet {
   std::vector<float> pre_state_, subgoal_state_, focus_state_, flat_reach_state_;  // (h1)
   std::vector<float> reach_null_;  // (E x h2) encoder output of each entity with a Null focus
   // Scratch.
-  std::vector<float> x0_, col_, act_, h_, g_;
+  std::vector<float> x0_, col_, act_, h_, g_, rows_h0_;
   std::vector<int> rows_;
 };
 
