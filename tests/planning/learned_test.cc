@@ -1,7 +1,7 @@
-// The learned planners: the plain-C++ evaluator reproduces libtorch's outputs (1e-5) for every
-// model kind on real DoorKey / RoomGoal observations, and whole RPN plans and episodes agree
-// between the two evaluators. Networks are freshly initialised (libtorch defaults, seeded) and
-// saved as real checkpoints.
+// The learned planners: the plain-C++ evaluator reproduces libtorch's outputs (1e-5, relative
+// above 1) for every model kind on real DoorKey / RoomGoal observations, and whole RPN plans and
+// episodes agree between the two evaluators. Networks are freshly initialised (libtorch
+// defaults, seeded) and saved as real checkpoints.
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>

@@ -3,7 +3,8 @@
 // (docs/decisions.md E-14). A kitchen observation is N crops (N x 24 x 24 x 3 uint8) through the
 // shared ImageEncoder, N x D object features, E = N + N^2 entities ([f_i, 0] unary, [f_i, f_j]
 // pairs), 32-d symbol encoders and the pooled reachable head (models/modules.h). What it saves
-// over libtorch, all exact up to float rounding (tests/planning/image_net_test.cc checks 1e-5):
+// over libtorch, all exact up to float rounding (tests/planning/image_net_test.cc checks 1e-5,
+// relative for logits above 1):
 //   - crops: a crop whose bytes were seen before is not re-encoded (a per-instance cache keyed by
 //     the crop bytes; each crop is encoded alone, so its features do not depend on the others);
 //   - first layers: a head's first Linear on [f_i, f_j, symbols] is split into per-object partial
