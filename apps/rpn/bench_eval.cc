@@ -66,7 +66,7 @@ int run_along_expert(const Context& ctx, const std::string& task, int episodes,
   planning::Planner& planner = **planner_r;
   std::vector<double> cpu_ms, wall_ms;
   // Image observations: how many crops per decision were never seen before in this run (what a
-  // planner's crop cache has to encode, docs/decisions.md E-13).
+  // planner's crop cache has to encode, docs/decisions.md E-14).
   const bool images = env.observe().shape.size() == 4;
   std::unordered_set<std::string> seen_crops;
   int64_t new_crops = 0;

@@ -14,6 +14,7 @@
 
 #include "planning/learned_fixtures.h"
 #include "rpn/data/recorder.h"
+#include "rpn/data/step_store.h"
 #include "rpn/envs/expert.h"
 #include "rpn/envs/kitchen/kitchen_env.h"
 #include "rpn/eval/episode.h"
@@ -144,8 +145,10 @@ TEST(ImageNet, TrainedModelMatchesLibtorchAndEpisodesAgree) {
     return out;
   };
   train::TrainInputs in;
-  in.train = demos(0, 6);
-  in.val = demos(1000000, 2);
+  in.train =
+      *data::StepStore::from_episodes(*demos(0, 6), dom.num_entities(), dom.num_predicates());
+  in.val =
+      *data::StepStore::from_episodes(*demos(1000000, 2), dom.num_entities(), dom.num_predicates());
   in.domain = dom.name();
   in.task = env->task().name;
   in.num_objects = dom.num_objects();

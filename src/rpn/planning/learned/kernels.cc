@@ -18,7 +18,9 @@ inline __attribute__((always_inline)) V16 load(const float* p) {
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-inline __attribute__((always_inline)) void store(float* p, V16 v) { std::memcpy(p, &v, sizeof v); }
+inline __attribute__((always_inline)) void store(float* p, const V16& v) {
+  std::memcpy(p, &v, sizeof v);
+}
 
 // An R x 16Q block of C: accumulators in registers over the whole K loop.
 template <int R, int Q>
