@@ -192,7 +192,7 @@ struct StoreBuilder {
     CropTable table;
     std::vector<uint8_t> packed;
     int64_t crops = 0;
-    Progress progress("read dataset", s.num_steps(), quiet);
+    Progress progress("caching dataset", s.num_steps(), quiet);
     for (int64_t e0 = 0; e0 < s.num_episodes();) {
       int64_t e1 = e0 + 1;
       while (e1 < s.num_episodes() && s.episode_end(e1) - s.episode_begin(e0) <= block_steps) ++e1;
@@ -368,12 +368,11 @@ Result<std::shared_ptr<const StepStore>> StepStore::from_episodes(const std::vec
 namespace {
 
 // The cache file matches when its header names this file's hash and the tables' sizes.
-bool cache_matches(int fd, const StepStore& tables_only, const std::string& sha, int64_t steps,
-                   int64_t levels, int64_t sat, int64_t dep, Header* h) {
+bool cache_matches(int fd, const std::string& sha, int64_t steps, int64_t levels, int64_t sat,
+                   int64_t dep, Header* h) {
   if (!pread_all(fd, h, sizeof(Header), 0)) return false;
   if (std::memcmp(h->magic, kMagic, sizeof(kMagic)) != 0) return false;
   if (std::string(h->sha256, 64) != sha) return false;
-  (void)tables_only;
   struct stat st;
   if (::fstat(fd, &st) != 0) return false;
   return h->steps == static_cast<uint64_t>(steps) && h->levels == static_cast<uint64_t>(levels) &&
@@ -429,8 +428,8 @@ Result<std::shared_ptr<const StepStore>> StepStore::open(const fs::path& path,
   const int64_t estimate = static_cast<int64_t>(s->crops_at_) + crop_rows * s->info_.crop_size();
   const std::vector<int64_t>* file_crops = crop_table ? &crop_offset : nullptr;
   if (estimate <= options.memory_limit_bytes) {
-    StoreBuilder b{*s};
-    RPN_RETURN_IF_ERROR(b.fill(read, file_crops, options.block_steps, options.quiet));
+    StoreBuilder b{*s};  // small: quick, no progress line
+    RPN_RETURN_IF_ERROR(b.fill(read, file_crops, options.block_steps, true));
     return std::shared_ptr<const StepStore>(std::move(s));
   }
 
@@ -449,7 +448,7 @@ Result<std::shared_ptr<const StepStore>> StepStore::open(const fs::path& path,
   const int64_t sat = s->satisfied_offset_.back(), dep = s->dependency_offset_.back();
   Header h{};
   int fd = ::open(s->cache_path_.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd >= 0 && !cache_matches(fd, *s, sha256, steps, levels, sat, dep, &h)) {
+  if (fd >= 0 && !cache_matches(fd, sha256, steps, levels, sat, dep, &h)) {
     ::close(fd);
     fd = -1;
   }
@@ -488,7 +487,7 @@ Result<std::shared_ptr<const StepStore>> StepStore::open(const fs::path& path,
       return st.error();
     }
     fd = ::open(s->cache_path_.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0 || !cache_matches(fd, *s, sha256, steps, levels, sat, dep, &h)) {
+    if (fd < 0 || !cache_matches(fd, sha256, steps, levels, sat, dep, &h)) {
       if (fd >= 0) ::close(fd);
       return Error{fmt::format("{}: the cache file just written does not read back",
                                s->cache_path_.string())};

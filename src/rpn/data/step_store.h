@@ -32,7 +32,7 @@ struct StoreOptions {
   std::filesystem::path cache_dir;           // cache files; empty = default_cache_dir()
   int64_t memory_limit_bytes = int64_t{256} << 20;  // a bulk this small stays in memory
   int64_t block_steps = 2048;                // steps per read block while opening a file
-  bool quiet = true;                         // no progress line while building a cache file
+  bool quiet = true;  // no progress line while building a cache file (in-memory builds: never)
 
   Status validate() const;
 };
