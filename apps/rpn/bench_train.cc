@@ -1,5 +1,6 @@
-// rpn bench train: optimizer steps (batch 128 by default) per CPU-second for each model kind on a
-// freshly generated dataset, with the thread / worker settings given (docs/cli.md).
+// rpn bench train: optimizer steps (batch 128 by default) per CPU-second for each model kind, on
+// a freshly generated dataset or a dataset file, through the trainer's data path (step store,
+// SampleSet, the epoch order of its sampler, BatchLoader) with the settings given (docs/cli.md).
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -15,9 +16,10 @@
 #include "rpn/base/rng.h"
 #include "rpn/base/timer.h"
 #include "rpn/data/recorder.h"
+#include "rpn/data/step_store.h"
 #include "rpn/models/batch.h"
-#include "rpn/models/crop_table.h"
 #include "rpn/models/modules.h"
+#include "rpn/train/epoch_order.h"
 #include "rpn/train/flat_adam.h"
 #include "rpn/train/losses.h"
 #include "rpn/train/trainer.h"
@@ -25,12 +27,16 @@
 namespace rpn::cli {
 
 int bench_train(const Context& ctx) {
-  FlagParser parser("bench train", "[--task doorkey-d2] [--demos 200] [--steps 300] [options]",
-                    "Generate demonstrations in memory, then time training steps per model kind.\n"
+  FlagParser parser("bench train",
+                    "[--task doorkey-d2] [--demos 200] [--data FILE] [--steps 300] [options]",
+                    "Generate demonstrations in memory (or open --data), then time training steps\n"
+                    "per model kind.\n"
                     "Prints steps and samples per CPU-second (process CPU, all threads), steps per\n"
                     "wall second, the crops per distinct crop of image batches and the peak RSS.");
   parser.value("task", "task to generate", "doorkey-d2")
       .value("demos", "demonstrations", "200")
+      .value("data", "dataset file to train on instead of generating (--task, --demos unused)")
+      .value("sampler", "training order: auto, iid or runs (as rpn train)", "auto")
       .value("steps", "timed steps per model", "300")
       .value("warmup", "untimed steps per model before the timed ones", "20")
       .value("batch", "batch size", "128")
@@ -61,39 +67,60 @@ int bench_train(const Context& ctx) {
       kinds.push_back(*k);
     }
   }
-  auto env = ctx.tasks.make(*flags->get("task"));
-  if (!env.ok()) return report_error("bench train", env.error());
+  auto requested_sampler = train::parse_sampler(*flags->get("sampler"));
+  if (!requested_sampler.ok()) return report_error("bench train", requested_sampler.error());
   torch::set_num_threads(static_cast<int>(*threads));
   if (!train::tune_allocator_for_training()) {
     std::fprintf(stderr, "bench train: warning: glibc refused an allocator setting\n");
   }
 
-  // Dataset in memory.
-  auto episodes = std::make_shared<std::vector<data::Episode>>();
+  // The step store: a dataset file as `rpn train` opens it, or demonstrations generated here.
+  std::shared_ptr<const data::StepStore> store;
+  std::string domain, task, source;
   const Stopwatch gen_wall;
-  for (int i = 0; i < *demos; ++i) {
-    auto ep = data::record_demonstration(
-        **env, derive_seed(static_cast<uint64_t>(*seed), "demo", static_cast<uint64_t>(i)), i);
-    if (!ep.ok()) return report_error("bench train", ep.error());
-    episodes->push_back(std::move(*ep));
+  if (flags->has("data")) {
+    auto opened = data::StepStore::open(*flags->get("data"), data::StoreOptions{});
+    if (!opened.ok()) return report_error("bench train", opened.error());
+    store = *opened;
+    domain = store->info().domain;
+    task = store->info().task;
+    source = fmt::format("{} ({} episodes, opened in {:.2f} s)", *flags->get("data"),
+                         store->num_episodes(), gen_wall.seconds());
+  } else {
+    auto env = ctx.tasks.make(*flags->get("task"));
+    if (!env.ok()) return report_error("bench train", env.error());
+    std::vector<data::Episode> episodes;
+    for (int i = 0; i < *demos; ++i) {
+      auto ep = data::record_demonstration(
+          **env, derive_seed(static_cast<uint64_t>(*seed), "demo", static_cast<uint64_t>(i)), i);
+      if (!ep.ok()) return report_error("bench train", ep.error());
+      episodes.push_back(std::move(*ep));
+    }
+    const auto& dom = *(*env)->domain();
+    auto made = data::StepStore::from_episodes(episodes, dom.num_entities(), dom.num_predicates());
+    if (!made.ok()) return report_error("bench train", made.error());
+    store = *made;
+    domain = dom.name();
+    task = (*env)->task().name;
+    source = fmt::format("{} demos (generated in {:.2f} s)", *demos, gen_wall.seconds());
   }
-  const auto& dom = *(*env)->domain();
-  auto set = models::SampleSet::create(episodes, dom.num_entities(), dom.num_predicates());
+  const auto& info = store->info();
+  auto set = models::SampleSet::create(store);
   if (!set.ok()) return report_error("bench train", set.error());
+  const train::Sampler sampler = train::resolve_sampler(*requested_sampler, store->images());
   std::printf(
-      "bench train: %s, %lld demos, %lld samples (generated in %.2f s), batch %lld, "
-      "threads %lld, workers %lld\n",
-      (*env)->task().name.c_str(), static_cast<long long>(*demos),
-      static_cast<long long>(set->size()), gen_wall.seconds(), static_cast<long long>(*batch),
+      "bench train: %s, %s, %lld samples, batch %lld, sampler %s, threads %lld, workers %lld\n",
+      task.c_str(), source.c_str(), static_cast<long long>(set->size()),
+      static_cast<long long>(*batch), std::string(train::sampler_name(sampler)).c_str(),
       static_cast<long long>(*threads), static_cast<long long>(*workers));
   std::printf("%-8s %12s %14s %10s %10s %7s %10s %9s\n", "model", "steps/CPU-s", "samples/CPU-s",
               "steps/s", "ms/step", "sharing", "params", "RSS MiB");
 
   for (auto kind : kinds) {
     torch::manual_seed(derive_seed(static_cast<uint64_t>(*seed), "init", 0));
-    auto config = models::default_model_config(kind, dom.name(), (*env)->task().name,
-                                               dom.num_objects(), dom.num_entities(),
-                                               dom.num_predicates(), set->observation_shape());
+    auto config =
+        models::default_model_config(kind, domain, task, info.num_objects, info.num_entities,
+                                     info.num_predicates, set->observation_shape());
     models::PlannerNet net(config);
     net->train();
     train::FlatAdam opt(*net, train::AdamOptions{});
@@ -102,14 +129,15 @@ int bench_train(const Context& ctx) {
 
     const int64_t warm = *warmup, timed = *steps;
     const int64_t needed = (warm + timed) * *batch;
+    // The trainer's orders of epochs 1, 2, ... until enough samples (batches of one pass).
     std::vector<int64_t> order;
-    Rng rng(derive_seed(static_cast<uint64_t>(*seed), "bench-order", 0));
-    while (static_cast<int64_t>(order.size()) < needed) {
-      for (int v : rng.permutation(static_cast<int>(set->size()))) order.push_back(v);
+    for (int epoch = 1; static_cast<int64_t>(order.size()) < needed; ++epoch) {
+      const auto e = train::epoch_order(*set, sampler, static_cast<uint64_t>(*seed), epoch);
+      order.insert(order.end(), e.begin(), e.end());
     }
     order.resize(static_cast<size_t>(needed));
     models::BatchLoader loader(*set, std::move(order), static_cast<int>(*batch),
-                               derive_seed(static_cast<uint64_t>(*seed), "bench", 0),
+                               derive_seed(static_cast<uint64_t>(*seed), "train", 1),
                                static_cast<int>(*workers));
     double cpu0 = 0;
     Stopwatch wall;
@@ -121,8 +149,6 @@ int bench_train(const Context& ctx) {
         wall.reset();
       }
       auto b = loader.next();
-      // Image batches built without a crop table get one here (docs/decisions.md TF-1).
-      if (b->states.defined() && b->states.dim() == 5) b = models::with_crop_table(*b);
       if (s >= warm) {
         samples += b->size();
         if (b->crop_index.defined()) {

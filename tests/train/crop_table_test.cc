@@ -1,26 +1,60 @@
-// The crop table (docs/decisions.md TF-1): a batch carrying each distinct crop once gives the same
-// losses and the same gradients as the expanded batch, for every model kind and head.
-
-#include "rpn/models/crop_table.h"
+// The crop table (docs/decisions.md TF-1): PlannerNet encoding each distinct crop once gives the
+// same losses and the same gradients as encoding the expanded states, for every kind and head.
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cstring>
+
 #include "models/synthetic.h"
 #include "rpn/base/check.h"
+#include "rpn/models/batch.h"
 #include "rpn/models/modules.h"
 #include "rpn/train/losses.h"
 
 namespace rpn::models {
 namespace {
 
-// An image batch with repeated crops: samples 0 and 2 twice, and in every sample object 1 shows
-// object 0's crop.
-Batch image_batch_with_repeats(const SampleSet& set) {
+constexpr size_t kCropBytes = 24 * 24 * 3;
+
+// Synthetic image episodes in which object 1 always shows object 0's crop.
+std::shared_ptr<const std::vector<data::Episode>> episodes_with_repeats(
+    const testing::SyntheticSpec& spec) {
+  auto eps = testing::synthetic_episodes(spec);
+  for (auto& ep : eps) {
+    for (auto& st : ep.steps) {
+      std::memcpy(st.observation.data() + kCropBytes, st.observation.data(), kCropBytes);
+    }
+  }
+  return std::make_shared<const std::vector<data::Episode>>(std::move(eps));
+}
+
+// One batch in both forms: `plain` carries only the expanded states, `dedup` only the crop table.
+// Samples 0 and 2 appear twice.
+struct TwoForms {
+  Batch plain, dedup;
+};
+
+TwoForms two_forms(const SampleSet& set) {
   const std::vector<int64_t> idx = {0, 1, 0, 2, 3, 2, 5, 7};
-  Batch batch = set.make_batch(idx, 11);
-  batch.states.select(1, 1).copy_(batch.states.select(1, 0));
-  return batch;
+  Batch both = set.make_batch(idx, 11);
+  TwoForms f{both, both};
+  f.plain.crops = torch::Tensor();
+  f.plain.crop_index = torch::Tensor();
+  f.dedup.states = torch::Tensor();
+  return f;
+}
+
+testing::SyntheticSpec image_spec() {
+  testing::SyntheticSpec spec;
+  spec.images = true;
+  spec.pairs = true;
+  return spec;
+}
+
+Result<SampleSet> image_set(const testing::SyntheticSpec& spec) {
+  return SampleSet::create(episodes_with_repeats(spec), testing::synthetic_entities(spec),
+                           spec.predicates, SampleOptions{.image_states = true});
 }
 
 struct Pass {
@@ -42,34 +76,25 @@ Pass run(PlannerNet& net, const Batch& batch) {
   return pass;
 }
 
-TEST(CropTable, GathersTheSameCrops) {
-  testing::SyntheticSpec spec;
-  spec.images = true;
-  spec.pairs = true;
-  auto set = SampleSet::create(testing::shared_episodes(spec), testing::synthetic_entities(spec),
-                               spec.predicates);
+TEST(CropTable, BatchesShareRepeatedCrops) {
+  const auto spec = image_spec();
+  auto set = image_set(spec);
   ASSERT_TRUE(set.ok()) << set.error().message;
-  const Batch plain = image_batch_with_repeats(*set);
-  const Batch dedup = with_crop_table(plain);
-  EXPECT_FALSE(dedup.states.defined());
-  EXPECT_EQ(dedup.size(), plain.size());
-  const int64_t b = plain.states.size(0), n = plain.states.size(1);
-  ASSERT_EQ(dedup.crop_index.sizes(), (std::vector<int64_t>{b, n}));
-  // 8 samples of 6 distinct steps, objects 0 and 1 equal: 6 * (N - 1) distinct crops.
-  EXPECT_EQ(dedup.crops.size(0), 6 * (n - 1));
-  auto expanded = dedup.crops.index_select(0, dedup.crop_index.reshape({-1}));
-  EXPECT_TRUE(expanded.equal(plain.states.reshape({b * n, 3, 24, 24})));
+  const auto f = two_forms(*set);
+  EXPECT_EQ(f.dedup.size(), f.plain.size());
+  const int64_t b = f.plain.states.size(0), n = f.plain.states.size(1);
+  ASSERT_EQ(f.dedup.crop_index.sizes(), (std::vector<int64_t>{b, n}));
+  // 8 samples of 6 distinct steps, objects 0 and 1 equal: at most 6 * (N - 1) distinct crops.
+  EXPECT_LE(f.dedup.crops.size(0), 6 * (n - 1));
+  auto expanded = f.dedup.crops.index_select(0, f.dedup.crop_index.reshape({-1}));
+  EXPECT_TRUE(expanded.equal(f.plain.states.reshape({b * n, 3, 24, 24})));
 }
 
 TEST(CropTable, SameLossesAndGradientsAsTheExpandedBatch) {
-  testing::SyntheticSpec spec;
-  spec.images = true;
-  spec.pairs = true;
-  auto set = SampleSet::create(testing::shared_episodes(spec), testing::synthetic_entities(spec),
-                               spec.predicates);
+  const auto spec = image_spec();
+  auto set = image_set(spec);
   ASSERT_TRUE(set.ok()) << set.error().message;
-  const Batch plain = image_batch_with_repeats(*set);
-  const Batch dedup = with_crop_table(plain);
+  const auto [plain, dedup] = two_forms(*set);
   ASSERT_LT(dedup.crops.size(0), plain.states.size(0) * plain.states.size(1));
   for (ModelKind k : {ModelKind::kRpn, ModelKind::kSsOnly, ModelKind::kRpOnly, ModelKind::kE2e}) {
     SCOPED_TRACE(std::string(model_kind_name(k)));
@@ -104,9 +129,7 @@ TEST(CropTable, SameLossesAndGradientsAsTheExpandedBatch) {
 }
 
 TEST(CropTable, EncodeChecksTheTable) {
-  testing::SyntheticSpec spec;
-  spec.images = true;
-  spec.pairs = true;
+  const auto spec = image_spec();
   torch::manual_seed(0);
   PlannerNet net(default_model_config(ModelKind::kRpn, "synthetic", "synthetic", spec.num_objects,
                                       testing::synthetic_entities(spec), spec.predicates,

@@ -17,6 +17,7 @@
 #include "rpn/models/batch.h"
 #include "rpn/models/checkpoint.h"
 #include "rpn/models/modules.h"
+#include "rpn/train/epoch_order.h"
 #include "rpn/train/flat_adam.h"
 #include "rpn/train/losses.h"
 
@@ -113,6 +114,19 @@ Result<std::vector<EpochLog>> read_metrics(const fs::path& path, int last_epoch)
   return logs;
 }
 
+struct PassResult {
+  Metrics metrics;
+  int64_t steps = 0;
+  double seconds = 0, cpu_seconds = 0;
+};
+
+}  // namespace
+
+Sampler resolve_sampler(Sampler requested, bool images) {
+  if (requested != Sampler::kAuto) return requested;
+  return images ? Sampler::kRuns : Sampler::kIid;
+}
+
 // The training order of one epoch (docs/decisions.md D-13).
 std::vector<int64_t> epoch_order(const models::SampleSet& set, Sampler sampler, uint64_t seed,
                                  int epoch) {
@@ -136,14 +150,6 @@ std::vector<int64_t> epoch_order(const models::SampleSet& set, Sampler sampler, 
   }
   return order;
 }
-
-struct PassResult {
-  Metrics metrics;
-  int64_t steps = 0;
-  double seconds = 0, cpu_seconds = 0;
-};
-
-}  // namespace
 
 bool tune_allocator_for_training() {
   // Any mmap threshold leaves the blocks above it (a kitchen batch's conv1 activation is ~340 MiB)
@@ -181,9 +187,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
   if (val_set->observation_shape() != train_set->observation_shape()) {
     return Error{"validation data: its observation shape differs from the training data's"};
   }
-  const Sampler sampler = options.sampler != Sampler::kAuto ? options.sampler
-                          : inputs.train->images()          ? Sampler::kRuns
-                                                            : Sampler::kIid;
+  const Sampler sampler = resolve_sampler(options.sampler, inputs.train->images());
 
   // The model config: defaults for the kind and sizes, optional hidden widths.
   auto config = models::default_model_config(options.kind, inputs.domain, inputs.task,
