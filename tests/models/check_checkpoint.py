@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Loads an rpn checkpoint with Debian's python3-torch, rebuilds the grid RPN's MLPs in plain
+"""Loads an rpn checkpoint with Debian's python3-torch (weights_only=True), rebuilds the grid RPN's MLPs in plain
 torch from the state dict, and checks their outputs on the fixed inputs saved by the C++ test
 against the C++ model's outputs. Usage: check_checkpoint.py CHECKPOINT CASE. Exit 0 on success."""
 import json
@@ -22,7 +22,7 @@ def mlp(sd, prefix):
 
 
 def main():
-    ckpt = torch.load(sys.argv[1])
+    ckpt = torch.load(sys.argv[1], weights_only=True)  # PyTorch >= 2.6's default
     case = torch.load(sys.argv[2])
     assert ckpt["format"] == "rpn-checkpoint" and ckpt["version"] == 1
     meta = json.loads(ckpt["metadata"])

@@ -101,6 +101,37 @@ TEST(Checkpoint, RefusesOtherKindsAndBrokenFiles) {
   EXPECT_NE(mm.error().message.find("has shape"), std::string::npos) << mm.error().message;
 }
 
+// Checkpoints written before weights_only support: torch::pickle_save of TorchScript-typed dicts
+// (Dict[str, Tensor] tagged with torch.jit._pickle.restore_type_tag). They still load.
+TEST(Checkpoint, LoadsTheOlderTaggedLayout) {
+  rpn::testing::TempDir dir;
+  torch::manual_seed(2);
+  PlannerNet net(doorkey(ModelKind::kE2e));
+  using Dict = c10::Dict<c10::IValue, c10::IValue>;
+  Dict sd(c10::StringType::get(), c10::TensorType::get());
+  for (const auto& p : net->named_parameters()) sd.insert(p.key(), p.value().detach().clone());
+  Dict root(c10::StringType::get(), c10::AnyType::get());
+  root.insert("format", std::string("rpn-checkpoint"));
+  root.insert("version", int64_t{1});
+  root.insert("metadata", meta_for(net->config()).to_json().dump());
+  root.insert("state_dict", sd);
+  const auto bytes = torch::pickle_save(c10::IValue(root));
+  const std::string text(bytes.begin(), bytes.end());
+  ASSERT_NE(text.find("restore_type_tag"), std::string::npos);  // really the old layout
+  ASSERT_TRUE(write_file_atomic(dir / "old.pt", text).ok());
+  auto loaded = load_checkpoint(dir / "old.pt", ModelKind::kE2e);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  for (const auto& p : net->named_parameters()) {
+    EXPECT_TRUE(p.value().equal(loaded->net->named_parameters()[p.key()])) << p.key();
+  }
+  // What we write now has no type tags (PyTorch's weights_only unpickler refuses them).
+  ASSERT_TRUE(save_checkpoint(dir / "new.pt", meta_for(net->config()), net).ok());
+  auto now = read_file(dir / "new.pt");
+  ASSERT_TRUE(now.ok());
+  EXPECT_EQ(now->find("restore_type_tag"), std::string::npos);
+  EXPECT_NE(now->find("_rebuild_tensor_v2"), std::string::npos);
+}
+
 TEST(Checkpoint, PythonTorchLoadsItAndReproducesOutputs) {
   if (std::system("/usr/bin/python3 -c 'import torch' > /dev/null 2>&1") != 0) {
     GTEST_SKIP() << "/usr/bin/python3 with torch is not available";

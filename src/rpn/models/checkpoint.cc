@@ -1,7 +1,9 @@
 #include "rpn/models/checkpoint.h"
 
+#include <caffe2/serialize/inline_container.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <torch/csrc/jit/serialization/pickler.h>
 #include <torch/serialize.h>
 #include <torch/torch.h>
 
@@ -16,7 +18,7 @@ using GenericDict = c10::Dict<c10::IValue, c10::IValue>;
 GenericDict string_dict() { return GenericDict(c10::StringType::get(), c10::AnyType::get()); }
 
 GenericDict tensor_dict(const std::map<std::string, torch::Tensor>& tensors) {
-  GenericDict d(c10::StringType::get(), c10::TensorType::get());
+  GenericDict d(c10::StringType::get(), c10::AnyType::get());
   for (const auto& [name, t] : tensors) d.insert(name, t.detach().clone().contiguous());
   return d;
 }
@@ -34,6 +36,37 @@ Result<std::map<std::string, torch::Tensor>> read_tensor_dict(const c10::IValue&
     }
     out[kv.key().toStringRef()] = kv.value().toTensor();
   }
+  return out;
+}
+
+// The bytes of torch.save's zip layout (archive/data.pkl + archive/data/<i> + archive/version)
+// holding `root` as plain pickle: dicts, strings, ints and tensors rebuilt by
+// torch._utils._rebuild_tensor_v2 from torch.FloatStorage records, with no TorchScript type tags
+// (torch.jit._pickle.restore_type_tag), so PyTorch's weights_only unpickler accepts the file
+// (docs/decisions.md P-1). torch::pickle_load reads it like the older tagged files.
+std::vector<char> save_plain_pickle(const c10::IValue& root) {
+  std::vector<char> pickle;
+  torch::jit::Pickler pickler(
+      [&](const char* buf, size_t n) { pickle.insert(pickle.end(), buf, buf + n); },
+      /*tensor_table=*/nullptr, /*type_renamer=*/nullptr, /*memoized_class_types=*/nullptr,
+      /*get_tensor_id=*/nullptr, /*tag_aggregates=*/false);
+  pickler.protocol();
+  pickler.pushIValue(root);
+  pickler.stop();
+
+  std::vector<char> out;
+  caffe2::serialize::PyTorchStreamWriter writer([&](const void* buf, size_t n) -> size_t {
+    const char* c = static_cast<const char*>(buf);
+    out.insert(out.end(), c, c + n);
+    return n;
+  });
+  writer.writeRecord("data.pkl", pickle.data(), pickle.size());
+  const auto& tensors = pickler.tensorData();
+  for (size_t i = 0; i < tensors.size(); ++i) {
+    const auto data = torch::jit::getWriteableTensorData(tensors[i]);
+    writer.writeRecord("data/" + std::to_string(i), data.data(), data.sizeInBytes());
+  }
+  writer.writeEndOfFile();
   return out;
 }
 
@@ -84,7 +117,7 @@ Status save_checkpoint(const std::filesystem::path& path, const CheckpointMeta& 
     opt.insert("exp_avg_sq", tensor_dict(optimizer->exp_avg_sq));
     root.insert("optimizer", opt);
   }
-  const std::vector<char> bytes = torch::pickle_save(c10::IValue(root));
+  const std::vector<char> bytes = save_plain_pickle(c10::IValue(root));
   return write_file_atomic(path, std::string_view(bytes.data(), bytes.size()));
 }
 
