@@ -1,5 +1,5 @@
 # The rpn binary. Each subcommand is one cmd_<name>.cc; add it here and in commands.cc.
-set(RPN_APP_SOURCES main.cc commands.cc flags.cc cmd_goal.cc cmd_list.cc cmd_bench.cc cmd_eval.cc cmd_plan.cc bench_eval.cc cmd_render.cc bench_grid.cc cmd_generate.cc bench_generate.cc bench_graph.cc bench_image.cc)
+set(RPN_APP_SOURCES main.cc commands.cc flags.cc cmd_goal.cc cmd_list.cc cmd_bench.cc cmd_eval.cc cmd_plan.cc bench_eval.cc cmd_render.cc bench_grid.cc cmd_generate.cc bench_generate.cc bench_graph.cc bench_image.cc cmd_completion.cc)
 set(RPN_APP_DEPS rpn_base rpn_symbolic rpn_envs rpn_eval rpn_viz rpn_envs_grid rpn_data rpn_graph)
 if(RPN_WITH_BULLET)
   list(APPEND RPN_APP_SOURCES bench_kitchen.cc)
@@ -17,6 +17,7 @@ target_include_directories(rpn PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rpn PRIVATE ${RPN_APP_DEPS} rpn_warnings rpn_sanitize)
 # The binary sits at build/rpn.
 set_target_properties(rpn PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_compile_definitions(rpn PRIVATE RPN_VERSION="${PROJECT_VERSION}")
 if(RPN_WITH_TORCH)
   target_compile_definitions(rpn PRIVATE RPN_WITH_TORCH=1)
 endif()

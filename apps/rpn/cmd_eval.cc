@@ -41,15 +41,16 @@ int cmd_eval(const Context& ctx) {
   eval::EvalOptions options;
   auto trials = flags->get_int("trials", 1, 10'000'000);
   auto seeds = flags->get_int("seeds", 1, 1000);
-  auto seed = flags->get_int("seed", 0, int64_t{1} << 62);
+  auto seed = flags->get_seed("seed");
+  if (!seed.ok()) return report_error("eval", seed.error());
   auto workers = flags->get_int("workers", 1, 256);
   auto calls = flags->get_int("max-calls", 0, 1'000'000);
-  for (const auto* r : {&trials, &seeds, &seed, &workers, &calls}) {
+  for (const auto* r : {&trials, &seeds, &workers, &calls}) {
     if (!r->ok()) return report_error("eval", r->error());
   }
   options.trials = static_cast<int>(*trials);
   options.seeds = static_cast<int>(*seeds);
-  options.first_seed = static_cast<uint64_t>(*seed);
+  options.first_seed = *seed;
   options.workers = static_cast<int>(*workers);
   options.max_planner_calls = static_cast<int>(*calls);
   options.progress = flags->has("progress");

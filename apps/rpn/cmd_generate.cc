@@ -38,9 +38,9 @@ int cmd_generate(const Context& ctx) {
   auto out = flags->require("out");
   if (!out.ok()) return report_error("generate", out.error());
   o.out = *out;
-  auto seed = flags->get_int("seed", 0, INT64_MAX);
+  auto seed = flags->get_seed("seed");
   if (!seed.ok()) return report_error("generate", seed.error());
-  o.seed = static_cast<uint64_t>(*seed);
+  o.seed = *seed;
   auto workers = flags->get_int("workers", 1, 256);
   if (!workers.ok()) return report_error("generate", workers.error());
   o.workers = static_cast<int>(*workers);

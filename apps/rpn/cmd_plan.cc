@@ -74,10 +74,11 @@ int cmd_plan(const Context& ctx) {
   auto env_r = ctx.tasks.make(*task);
   if (!env_r.ok()) return report_error("plan", env_r.error());
   envs::Env& env = **env_r;
-  auto seed = flags->get_int("seed", 0, int64_t{1} << 62);
+  auto seed = flags->get_seed("seed");
+  if (!seed.ok()) return report_error("plan", seed.error());
   auto trial = flags->get_int("trial", 0, int64_t{1} << 40);
   auto calls = flags->get_int("max-calls", 0, 1'000'000);
-  for (const auto* r : {&seed, &trial, &calls}) {
+  for (const auto* r : {&trial, &calls}) {
     if (!r->ok()) return report_error("plan", r->error());
   }
   env.reset(0);  // a valid state for the checkpoint's observation-shape check
@@ -94,8 +95,8 @@ int cmd_plan(const Context& ctx) {
   if (!inst.ok()) return report_error("plan", inst.error(), kExitFailure);
   const auto& domain = *env.domain();
   auto goal = symbolic::Goal::make(domain, env.problem().goal);
-  std::printf("task %s  seed %lld  trial %lld  instance %llu (%d rejected)  planner %s\n",
-              task->c_str(), static_cast<long long>(*seed), static_cast<long long>(*trial),
+  std::printf("task %s  seed %llu  trial %lld  instance %llu (%d rejected)  planner %s\n",
+              task->c_str(), static_cast<unsigned long long>(*seed), static_cast<long long>(*trial),
               static_cast<unsigned long long>(inst->seed), inst->rejected,
               std::string(planner.name()).c_str());
   std::printf("goal %s\n%s\n", symbolic::format_goal(domain, *goal).c_str(),

@@ -79,7 +79,7 @@ int cmd_render(const Context& ctx) {
   if (!flags) return exit_code;
   auto task = flags->require("task");
   if (!task.ok()) return report_error("render", task.error());
-  auto seed = flags->get_int("seed", 0, INT64_MAX);
+  auto seed = flags->get_seed("seed");
   if (!seed.ok()) return report_error("render", seed.error());
   auto env = ctx.tasks.make(*task);
   if (!env.ok()) return report_error("render", env.error());
@@ -87,7 +87,7 @@ int cmd_render(const Context& ctx) {
   const envs::Problem& problem = e.reset(static_cast<uint64_t>(*seed));
   const symbolic::Domain& d = *e.domain();
 
-  std::printf("task %s  seed %lld\n", task->c_str(), static_cast<long long>(*seed));
+  std::printf("task %s  seed %llu\n", task->c_str(), static_cast<unsigned long long>(*seed));
   std::printf("goal: %s\n", atoms_text(d, problem.goal).c_str());
   for (size_t i = 0; i < problem.steps.size(); ++i) {
     std::printf("  step %zu: %s\n", i + 1, atoms_text(d, problem.steps[i]).c_str());

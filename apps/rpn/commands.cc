@@ -38,6 +38,8 @@ const std::vector<Command>& all_commands() {
       {"train", "train a planner network (rpn, ss-only, rp-only, e2e) on a dataset", cmd_train},
       {"reproduce", "reproduce the paper's grid table: data, training, evaluation", cmd_reproduce},
 #endif
+      {"completion", "print a bash completion script (source <(rpn completion bash))",
+       cmd_completion},
   };
   return commands;
 }

@@ -57,5 +57,6 @@ int bench_kitchen(const Context& ctx);  // RPN_WITH_BULLET builds only
 int cmd_train(const Context& ctx);   // RPN_WITH_TORCH builds only
 int bench_train(const Context& ctx); // RPN_WITH_TORCH builds only
 int cmd_reproduce(const Context& ctx);  // RPN_WITH_TORCH builds only
+int cmd_completion(const Context& ctx);
 
 }  // namespace rpn::cli

@@ -146,6 +146,21 @@ Result<int64_t> Flags::get_int(std::string_view name, int64_t min, int64_t max) 
   return v;
 }
 
+Result<uint64_t> Flags::get_seed(std::string_view name) const {
+  auto s = require(name);
+  if (!s.ok()) return s.error();
+  uint64_t v = 0;
+  const auto* end = s->data() + s->size();
+  const auto [ptr, ec] = std::from_chars(s->data(), end, v);
+  if (ec == std::errc::result_out_of_range) {
+    return Error{fmt::format("option '--{}': {} is outside [0, 18446744073709551615]", name, *s)};
+  }
+  if (ec != std::errc() || ptr != end) {
+    return Error{fmt::format("option '--{}': '{}' is not a whole number", name, *s)};
+  }
+  return v;
+}
+
 Result<double> Flags::get_double(std::string_view name, double min, double max) const {
   auto s = require(name);
   if (!s.ok()) return s.error();

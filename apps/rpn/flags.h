@@ -51,6 +51,8 @@ class Flags {
   Result<std::string> require(std::string_view name) const;
   Result<int64_t> get_int(std::string_view name, int64_t min, int64_t max) const;
   Result<double> get_double(std::string_view name, double min, double max) const;
+  // A seed: any whole number in [0, 2^64 - 1] (datasets record instance seeds over that range).
+  Result<uint64_t> get_seed(std::string_view name) const;
   const std::vector<std::string>& positional() const { return positional_; }
 
  private:

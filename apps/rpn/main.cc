@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "rpn/base/check.h"
+#include "rpn/base/provenance.h"
 #include "rpn/envs/grid/grid_tasks.h"
 #ifdef RPN_WITH_BULLET
 #include "rpn/envs/kitchen/kitchen_tasks.h"
@@ -20,7 +21,8 @@ namespace {
 void print_help() {
   std::printf(
       "usage: rpn <command> [options]\n\n"
-      "Regression Planning Networks: learn to plan backward from symbolic goals.\n\ncommands:\n");
+      "Regression Planning Networks: learn to plan backward from symbolic goals.\n"
+      "'rpn --version' prints the version and git revision.\n\ncommands:\n");
   for (const auto& c : rpn::cli::all_commands()) {
     std::printf("  %-10s %s\n", c.name.c_str(), c.summary.c_str());
   }
@@ -49,6 +51,10 @@ int main(int argc, char** argv) {
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     print_help();
     return args.empty() ? rpn::cli::kExitUsage : rpn::cli::kExitOk;
+  }
+  if (args[0] == "--version" || args[0] == "version") {
+    std::printf("rpn %s (git %s)\n", RPN_VERSION, rpn::git_revision());
+    return rpn::cli::kExitOk;
   }
   const std::string name = args[0];
   args.erase(args.begin());
