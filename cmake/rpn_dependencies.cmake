@@ -19,6 +19,19 @@ if(RPN_WITH_TORCH)
   find_package(Torch REQUIRED)
 endif()
 
+if(RPN_WITH_PYTHON)
+  # The Python module (python/): Debian's python3-dev and pybind11-dev. Optional like torch and
+  # Bullet: without them the build goes on and the module is skipped.
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+    message(STATUS "rpn: Python module skipped (needs python3-dev and pybind11-dev)")
+    set(RPN_WITH_PYTHON OFF)
+  endif()
+endif()
+
 if(RPN_WITH_BULLET)
   # Bullet's own CMake config is broken on Debian; CMake's FindBullet works for the headers. The
   # kitchen links the float64 variant (libbullet-dev 3.24 ships *-float64 libraries, as PyBullet

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "flags.h"
@@ -42,11 +43,21 @@ struct PlannerSelection {
   std::string name;
 };
 
+// What the planner flags say, as values (the Python module builds one from keyword arguments).
+struct PlannerChoice {
+  std::string planner = "model";               // "model" (the checkpoint's planner) or "oracle"
+  std::optional<std::filesystem::path> model;  // checkpoint; required for "model"
+  std::string serialization = "paper";         // "paper" or "reference"
+  int max_depth = 10;                          // M, in [1, 1000]
+  bool plain_torch = false;                    // libtorch instead of the plain-C++ evaluator
+};
+
 // `probe` is an env of the task (its domain and observation shape check the checkpoint).
-inline Result<PlannerSelection> select_planner(const Flags& flags, const envs::Env& probe) {
+inline Result<PlannerSelection> select_planner(const PlannerChoice& choice,
+                                               const envs::Env& probe) {
   const symbolic::DomainPtr domain = probe.domain();
   planning::PlanOptions options;
-  const std::string ser = *flags.get("serialization");
+  const std::string& ser = choice.serialization;
   if (ser == "paper") {
     options.serialize.mode = planning::SerializationMode::kPaper;
   } else if (ser == "reference") {
@@ -54,15 +65,17 @@ inline Result<PlannerSelection> select_planner(const Flags& flags, const envs::E
   } else {
     return Error{"--serialization: '" + ser + "' is not one of paper, reference"};
   }
-  auto depth = flags.get_int("max-depth", 1, 1000);
-  if (!depth.ok()) return depth.error();
-  options.max_depth = static_cast<int>(*depth);
+  if (choice.max_depth < 1 || choice.max_depth > 1000) {
+    return Error{"option '--max-depth': " + std::to_string(choice.max_depth) +
+                 " is outside [1, 1000]"};
+  }
+  options.max_depth = choice.max_depth;
   RPN_RETURN_IF_ERROR(options.validate());
 
-  const std::string planner = *flags.get("planner");
+  const std::string& planner = choice.planner;
   PlannerSelection sel;
   if (planner == "oracle") {
-    if (flags.has("model")) return Error{"--planner oracle takes no --model"};
+    if (choice.model.has_value()) return Error{"--planner oracle takes no --model"};
     sel.name = "oracle";
     sel.model = nullptr;
     sel.factory = [domain, options]() { return planning::make_oracle_planner(domain, options); };
@@ -71,10 +84,10 @@ inline Result<PlannerSelection> select_planner(const Flags& flags, const envs::E
   if (planner != "model") {
     return Error{"--planner: '" + planner + "' is not one of model, oracle"};
   }
-  if (!flags.has("model")) return Error{"--model is required (or use --planner oracle)"};
-  const std::filesystem::path path = *flags.get("model");
+  if (!choice.model.has_value()) return Error{"--model is required (or use --planner oracle)"};
+  const std::filesystem::path path = *choice.model;
 #ifdef RPN_WITH_TORCH
-  auto loaded = planning::learned::load_planner_model(path, probe, flags.has("plain-torch"));
+  auto loaded = planning::learned::load_planner_model(path, probe, choice.plain_torch);
   if (!loaded.ok()) return loaded.error();
   auto sha = sha256_file(path);
   if (!sha.ok()) return sha.error();
@@ -93,6 +106,19 @@ inline Result<PlannerSelection> select_planner(const Flags& flags, const envs::E
       "this rpn was built without libtorch (RPN_WITH_TORCH=OFF): --model is "
       "unavailable; use --planner oracle"};
 #endif
+}
+
+// The same from the command line's flags.
+inline Result<PlannerSelection> select_planner(const Flags& flags, const envs::Env& probe) {
+  PlannerChoice choice;
+  choice.planner = *flags.get("planner");
+  if (flags.has("model")) choice.model = std::filesystem::path(*flags.get("model"));
+  choice.serialization = *flags.get("serialization");
+  auto depth = flags.get_int("max-depth", 1, 1000);
+  if (!depth.ok()) return depth.error();
+  choice.max_depth = static_cast<int>(*depth);
+  choice.plain_torch = flags.has("plain-torch");
+  return select_planner(choice, probe);
 }
 
 }  // namespace rpn::cli

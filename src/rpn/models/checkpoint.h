@@ -1,8 +1,9 @@
 #pragma once
 // Checkpoints: one file readable by libtorch (torch::pickle_load) and by Python
 // (torch.load(path, weights_only=True), Debian python3-torch 1.13 and PyTorch >= 2.6, whose
-// default that is). torch.save's zip layout with untagged plain dicts; files written before
-// (TorchScript-tagged dicts) still load here. Layout (docs/data-format.md "Checkpoints"): a dict
+// default that is; rpn.torch.load builds the nn.Module). torch.save's zip layout with untagged
+// plain dicts; files written before (TorchScript-tagged dicts) still load here. Layout
+// (docs/data-format.md "Checkpoints"): a dict
 //   {"format": "rpn-checkpoint", "version": 1,
 //    "metadata": JSON string (model config, training config, data sha256, git revision, epoch),
 //    "state_dict": {parameter name: float32 tensor},
