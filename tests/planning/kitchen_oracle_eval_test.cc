@@ -5,7 +5,10 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "rpn/base/rng.h"
+#include "rpn/envs/expert.h"
 #include "rpn/envs/kitchen/kitchen_tasks.h"
+#include "rpn/eval/episode.h"
 #include "rpn/eval/evaluate.h"
 #include "rpn/planning/ground_truth_oracle.h"
 
@@ -39,6 +42,32 @@ TEST(KitchenOracleEval, EveryTaskSucceeds) {
           << task << ":" << outcomes;
       EXPECT_DOUBLE_EQ(s.subgoal_completion, 1.0) << task;
     }
+  }
+}
+
+// Trials of the 3600-episode measurement where lifting a plate next to the stove brought its top
+// under the base of a fruit overhanging the pan and the integrity check failed the pick
+// (docs/decisions.md K-15). The pick now rejects a hover that breaks the support relation and
+// lifts higher; each trial is replayed as `rpn plan --planner oracle --seed 0 --trial N` does.
+TEST(KitchenOracleEval, PickLiftKeepsSupports) {
+  envs::TaskRegistry registry;
+  envs::kitchen::register_kitchen_tasks(registry);
+  const struct {
+    const char* task;
+    uint64_t trial;
+  } cases[] = {{"kitchen-i4-d3", 136}, {"kitchen-i5-d1", 136}, {"kitchen-i6-d3", 99}};
+  for (const auto& c : cases) {
+    auto env = registry.make(c.task);
+    ASSERT_TRUE(env.ok()) << c.task;
+    auto planner = planning::make_oracle_planner((*env)->domain());
+    ASSERT_TRUE(planner.ok()) << c.task;
+    auto inst = envs::draw_solvable(**env, derive_seed(0, "eval", c.trial), 1000);
+    ASSERT_TRUE(inst.ok()) << c.task;
+    EpisodeOptions eo;
+    eo.max_planner_calls = (*env)->task().max_planner_calls;
+    const EpisodeResult r = run_episode(**env, **planner, eo);
+    EXPECT_EQ(r.outcome, Outcome::kSuccess)
+        << c.task << " trial " << c.trial << ": " << outcome_name(r.outcome) << " " << r.detail;
   }
 }
 

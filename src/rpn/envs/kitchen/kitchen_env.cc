@@ -50,6 +50,18 @@ Pose pose_for_aabb_center(const CollisionWorld& w, ObjectId o, double yaw, const
   return Pose{center - local.center(), yaw};
 }
 
+// The four top grasps of body `o` at its current pose, in the reference's order: the top
+// centre of its local AABB, the gripper yawed by pi/2, 3pi/2, 0 and pi from the body (3.3).
+std::array<Pose, 4> top_grasps(const CollisionWorld& w, ObjectId o) {
+  const Pose body = w.pose(o);
+  const Aabb local = w.aabb_at(o, Pose{});
+  const Vec3 pos = body.apply(Vec3{local.center().x, local.center().y, local.hi.z});
+  std::array<Pose, 4> g;
+  const double rz[] = {kPi / 2, 3 * kPi / 2, 0.0, kPi};
+  for (size_t k = 0; k < 4; ++k) g[k] = Pose{pos, wrap(body.yaw + rz[k])};
+  return g;
+}
+
 }  // namespace
 
 Status KitchenEnvOptions::validate() const {
@@ -236,7 +248,7 @@ void KitchenEnv::update_predicates() {
   touch();
 }
 
-bool KitchenEnv::keeps_supports(ObjectId target, ObjectId surface) const {
+bool KitchenEnv::keeps_supports(ObjectId target, std::optional<ObjectId> surface) const {
   const CollisionWorld& w = *world_;
   const Aabb t = w.aabb(target);
   for (int i = 0; i < kNumObjects; ++i) {
@@ -244,6 +256,39 @@ bool KitchenEnv::keeps_supports(ObjectId target, ObjectId surface) const {
     if (o == target) continue;
     const Aabb b = w.aabb(o);
     if ((o != surface && on_rule(t, b)) || on_rule(b, t)) return false;
+  }
+  return true;
+}
+
+bool KitchenEnv::leaves_graspable(ObjectId target, ObjectId surface) {
+  CollisionWorld& w = *world_;
+  const Aabb t = w.aabb(target);
+  // The surface and its supports, down to the table (each body has at most one support).
+  std::array<bool, kNumObjects> below{};
+  for (std::optional<ObjectId> s = surface; s && !below[idx(*s)];) {
+    below[idx(*s)] = true;
+    const size_t from = idx(*s);
+    s.reset();
+    for (int j = 0; j < kNumObjects; ++j) {
+      if (on_[from][static_cast<size_t>(j)]) s = ObjectId{j};
+    }
+  }
+  for (int i = 0; i < kNumObjects; ++i) {
+    const ObjectId o{i};
+    if (o == target || below[idx(o)] || !is_graspable(o) || (held_ && *held_ == o)) continue;
+    const Aabb b = w.aabb(o);
+    const bool overhung = b.hi.z <= t.lo.z + kOnTolerance && b.lo.x < t.hi.x && b.hi.x > t.lo.x &&
+                          b.lo.y < t.hi.y && b.hi.y > t.lo.y;
+    if (!overhung) continue;
+    const MotionQuery q{.start = {}, .goal = {}, .held = {}, .held_in_ee = {}, .ignore = {o}};
+    bool free = false;
+    for (const Pose& g : top_grasps(w, o)) {
+      if (config_free(w, q, g) && config_free(w, q, Pose{g.position + Vec3{0, 0, kLift}, g.yaw})) {
+        free = true;
+        break;
+      }
+    }
+    if (!free) return false;
   }
   return true;
 }
@@ -485,17 +530,14 @@ MacroOutcome KitchenEnv::do_pick(ObjectId target, const BeforeActionHook& hook, 
   }
   // Top grasps at the top centre of the body's local AABB, four yaws in the reference's order.
   const Pose body = w.pose(target);
-  const Aabb local = w.aabb_at(target, Pose{});
-  const Vec3 top{local.center().x, local.center().y, local.hi.z};
-  const Vec3 grasp_pos = body.apply(top);
   const Pose saved_gripper = w.gripper();
   const MotionQuery free_query{
       .start = saved_gripper, .goal = {}, .held = {}, .held_in_ee = {}, .ignore = {target}};
   std::string why;  // the reason the last grasp failed
   const std::span<const double> lifts = options_.teleport ? std::span<const double>(&kLift, 1)
                                                           : std::span<const double>(kPlannedLifts);
-  for (const double rz : {kPi / 2, 3 * kPi / 2, 0.0, kPi}) {
-    const Pose grasp{grasp_pos, wrap(body.yaw + rz)};
+  for (const Pose& grasp : top_grasps(w, target)) {
+    const Vec3 grasp_pos = grasp.position;
     // The body in the end-effector frame.
     const double c = std::cos(-grasp.yaw), s = std::sin(-grasp.yaw);
     const Vec3 rel = body.position - grasp.position;
@@ -507,8 +549,18 @@ MacroOutcome KitchenEnv::do_pick(ObjectId target, const BeforeActionHook& hook, 
     for (size_t li = 0; ok && li < lifts.size(); ++li) {
       lift = lifts[li];
       const Pose approach{grasp_pos + Vec3{0, 0, lift}, grasp.yaw};
+      const Pose hover{body.position + Vec3{0, 0, lift}, body.yaw};
       bool lift_ok = config_free(w, free_query, approach);
       if (!lift_ok) why = "the gripper collides above it";
+      if (lift_ok) {
+        // The hover must keep the support relation as a placement does (K-14, K-15): the held
+        // body rests on nothing and nothing rests on it (a plate lifted next to the stove can
+        // bring its top under the base of a fruit overhanging the pan).
+        w.set_pose(target, hover);
+        lift_ok = keeps_supports(target, std::nullopt);
+        w.set_pose(target, body);
+        if (!lift_ok) why = "the hover would support a body";
+      }
       if (lift_ok && !options_.teleport) {
         // Free motion to the approach pose, straight down to the grasp, then a planned lift
         // holding the body (it may have to slide out from under an overhanging neighbour).
@@ -597,6 +649,9 @@ MacroOutcome KitchenEnv::do_place(ObjectId target, ObjectId surface, const Befor
         const MotionQuery empty_hand{
             .start = ee, .goal = approach, .held = {}, .held_in_ee = {}, .ignore = {target}};
         ok = ok && config_free(w, empty_hand, ee);
+        // ... and it leaves every body it overhangs graspable (a pan on the stove whose handle
+        // hangs over an ingredient on the table blocked all four grasps of it, K-15).
+        ok = ok && leaves_graspable(target, surface);
         if (ok && !options_.teleport) {
           if (planned >= options_.planned_placements) {
             w.set_pose(target, held_start);

@@ -101,8 +101,14 @@ class KitchenEnv final : public Env {
   bool sample_scene(Rng& rng);
   bool place_randomly(ObjectId body, ObjectId surface, Rng& rng, bool region_on_table);
   void update_predicates();
-  // With `target` at its current pose: it rests on no body but `surface` and no body rests on it.
-  bool keeps_supports(ObjectId target, ObjectId surface) const;
+  // With `target` at its current pose: it rests on no body but `surface` (on no body at all
+  // without one: a held body) and no body rests on it.
+  bool keeps_supports(ObjectId target, std::optional<ObjectId> surface) const;
+  // With `target` at its current pose on `surface`: every graspable body whose top lies below
+  // target's base and whose xy box overlaps target's (a body it overhangs; `surface` and the
+  // bodies under it apart) keeps a free top grasp with a free approach above it. Moves the
+  // gripper (the caller restores it).
+  bool leaves_graspable(ObjectId target, ObjectId surface);
   void touch() { ++version_; }
 
   MacroOutcome do_pick(ObjectId target, const BeforeActionHook& hook, MacroOutcome out);
