@@ -51,9 +51,7 @@ std::string shard_config(const GenerateOptions& o, const Shard& s) {
   return j.dump();
 }
 
-// The merged file's generator_config also names the domain's entities and predicates; the
-// writer stores them as the entity_names / predicate_names attributes (docs/data-format.md).
-std::string dataset_config(const GenerateOptions& o, const symbolic::Domain& domain) {
+std::string dataset_config(const GenerateOptions& o) {
   nlohmann::json j = {{"task", o.task},
                       {"demos", o.demos},
                       {"seed", o.seed},
@@ -62,11 +60,6 @@ std::string dataset_config(const GenerateOptions& o, const symbolic::Domain& dom
                       {"demo_seed", "derive_seed(seed, \"demo\", i)"},
                       {"retry_seed", "derive_seed(demo_seed, \"retry\", t) for attempt t >= 1"}};
   if (o.teleport) j["teleport"] = true;
-  for (int e = 0; e < domain.num_entities(); ++e)
-    j["entity_names"].push_back(domain.entity_name(e));
-  for (int p = 0; p < domain.num_predicates(); ++p) {
-    j["predicate_names"].push_back(domain.predicate(p).name);
-  }
   return j.dump();
 }
 
@@ -236,7 +229,7 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
     total += *z;
   }
   DatasetInfo info = base;
-  info.generator_config = dataset_config(o, *(*first_env)->domain());
+  info.generator_config = dataset_config(o);
   std::unique_ptr<DatasetWriter> writer;
   Dataset d;  // one shard at a time, capacity reused
   for (const Shard& s : shards) {
