@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "data/image_dataset.h"
 #include "data/toy_env.h"
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
@@ -18,19 +19,8 @@ namespace rpn::data {
 namespace {
 
 DatasetInfo toy_info(const envs::Env& env) {
-  DatasetInfo info;
-  info.task = env.task().name;
-  info.domain = env.task().domain;
-  info.num_objects = env.domain()->num_objects();
-  info.num_entities = env.domain()->num_entities();
-  info.num_predicates = env.domain()->num_predicates();
-  info.observation_shape = {testing::ToyDoorsEnv::kObjects, testing::ToyDoorsEnv::kFeatures};
-  for (const auto& a : env.action_names()) info.action_names.push_back(a);
-  info.done_action = env.done_action();
-  info.seed = 11;
-  info.generator_config = R"({"demos":20})";
-  info.git_revision = "test";
-  return info;
+  return testing::toy_info_with_shape(
+      env, {testing::ToyDoorsEnv::kObjects, testing::ToyDoorsEnv::kFeatures});
 }
 
 std::vector<Episode> toy_episodes(int n) {

@@ -4,6 +4,8 @@
 // object 0's crop equal in every episode (a byte-identical crop shared across episodes).
 
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "data/toy_env.h"
 #include "rpn/base/rng.h"
@@ -12,20 +14,25 @@
 
 namespace rpn::data::testing {
 
-inline DatasetInfo toy_image_info(const envs::Env& env) {
+// The toy env's dataset attributes with the given per-step observation shape.
+inline DatasetInfo toy_info_with_shape(const envs::Env& env, std::vector<int64_t> shape) {
   DatasetInfo info;
   info.task = env.task().name;
   info.domain = env.task().domain;
   info.num_objects = env.domain()->num_objects();
   info.num_entities = env.domain()->num_entities();
   info.num_predicates = env.domain()->num_predicates();
-  info.observation_shape = {ToyDoorsEnv::kObjects, 4, 4, 3};
+  info.observation_shape = std::move(shape);
   for (const auto& a : env.action_names()) info.action_names.push_back(a);
   info.done_action = env.done_action();
   info.seed = 11;
   info.generator_config = R"({"demos":20})";
   info.git_revision = "test";
   return info;
+}
+
+inline DatasetInfo toy_image_info(const envs::Env& env) {
+  return toy_info_with_shape(env, {ToyDoorsEnv::kObjects, 4, 4, 3});
 }
 
 inline Dataset toy_image_dataset(int episodes, uint64_t seed = 11) {
