@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 namespace rpn::envs::kitchen {
 namespace {
 
@@ -32,9 +34,11 @@ TEST(KitchenMotion, PathAroundAnObstacle) {
   ASSERT_GE(plan.waypoints.size(), 3u);
   EXPECT_EQ(plan.waypoints.front(), q.start);
   EXPECT_NEAR(plan.waypoints.back().position.x, q.goal.position.x, 1e-9);
-  for (size_t i = 0; i + 1 < plan.waypoints.size(); ++i) {
-    EXPECT_TRUE(segment_free(w, q, plan.waypoints[i], plan.waypoints[i + 1], opt)) << i;
-  }
+  EXPECT_TRUE(path_free(w, q, plan.waypoints, opt));
+  // Every segment counts: the path and then straight back to the start through the cabbage.
+  std::vector<Pose> there_and_back = plan.waypoints;
+  there_and_back.push_back(q.start);
+  EXPECT_FALSE(path_free(w, q, there_and_back, opt));
   // The gripper was restored, and the same seed gives the same path.
   const MotionPlan again = plan_motion(w, q, opt, 7);
   EXPECT_EQ(again.waypoints, plan.waypoints);
@@ -61,9 +65,7 @@ TEST(KitchenMotion, HeldObjectCountsAndDirectPathsAreDirect) {
   EXPECT_FALSE(segment_free(w, q, q.start, q.goal, opt));
   const MotionPlan plan = plan_motion(w, q, opt, 3);
   ASSERT_TRUE(plan.ok()) << motion_status_name(plan.status);
-  for (size_t i = 0; i + 1 < plan.waypoints.size(); ++i) {
-    EXPECT_TRUE(segment_free(w, q, plan.waypoints[i], plan.waypoints[i + 1], opt));
-  }
+  EXPECT_TRUE(path_free(w, q, plan.waypoints, opt));
   // A goal inside the cabbage is reported as such.
   q.goal.position = {0, 0.2, 0.05};
   EXPECT_EQ(plan_motion(w, q, opt, 3).status, MotionStatus::kGoalInCollision);

@@ -50,15 +50,21 @@ Pose pose_for_aabb_center(const CollisionWorld& w, ObjectId o, double yaw, const
   return Pose{center - local.center(), yaw};
 }
 
-// The four top grasps of body `o` at its current pose, in the reference's order: the top
-// centre of its local AABB, the gripper yawed by pi/2, 3pi/2, 0 and pi from the body (3.3).
-std::array<Pose, 4> top_grasps(const CollisionWorld& w, ObjectId o) {
+// Top grasps of body `o` at its current pose, all at the top centre of its local AABB: first the
+// reference's four, the gripper yawed by pi/2, 3pi/2, 0 and pi from the body (3.3), then six
+// more palm orientations so that every orientation 22.5 degrees apart is tried (the palm box is
+// symmetric under a half turn, so the reference's four give two). A body standing close beside
+// another, e.g. a fruit next to the pan on the stove, can leave room for the palm only at a
+// yaw between the reference's (docs/decisions.md K-16).
+constexpr size_t kNumGrasps = 10;
+std::array<Pose, kNumGrasps> top_grasps(const CollisionWorld& w, ObjectId o) {
   const Pose body = w.pose(o);
   const Aabb local = w.aabb_at(o, Pose{});
   const Vec3 pos = body.apply(Vec3{local.center().x, local.center().y, local.hi.z});
-  std::array<Pose, 4> g;
-  const double rz[] = {kPi / 2, 3 * kPi / 2, 0.0, kPi};
-  for (size_t k = 0; k < 4; ++k) g[k] = Pose{pos, wrap(body.yaw + rz[k])};
+  std::array<Pose, kNumGrasps> g;
+  const double rz[kNumGrasps] = {kPi / 2,     3 * kPi / 2, 0.0,         kPi,         kPi / 4,
+                                 3 * kPi / 4, kPi / 8,     3 * kPi / 8, 5 * kPi / 8, 7 * kPi / 8};
+  for (size_t k = 0; k < kNumGrasps; ++k) g[k] = Pose{pos, wrap(body.yaw + rz[k])};
   return g;
 }
 
@@ -603,7 +609,8 @@ MacroOutcome KitchenEnv::do_pick(ObjectId target, const BeforeActionHook& hook, 
     if (auto v = check_after_action(); !v.empty()) return fail(v);
     return out;
   }
-  return fail(fmt::format("pick({}): no grasp of 4 works (last: {})", oname(target), why));
+  return fail(
+      fmt::format("pick({}): no grasp of {} works (last: {})", oname(target), kNumGrasps, why));
 }
 
 MacroOutcome KitchenEnv::do_place(ObjectId target, ObjectId surface, const BeforeActionHook& hook,
@@ -675,16 +682,22 @@ MacroOutcome KitchenEnv::do_place(ObjectId target, ObjectId surface, const Befor
                                           derive_seed(scene_seed_, "kitchen-motion",
                                                       static_cast<uint64_t>(motion_queries_++)));
             placed = plan.ok();
+            MotionPlan down;
             if (placed) {
               holding.start = approach;
               holding.goal = ee;
-              const auto down = plan_motion(w, holding, options_.planner,
-                                            derive_seed(scene_seed_, "kitchen-motion",
-                                                        static_cast<uint64_t>(motion_queries_++)));
+              down = plan_motion(w, holding, options_.planner,
+                                 derive_seed(scene_seed_, "kitchen-motion",
+                                             static_cast<uint64_t>(motion_queries_++)));
               placed = down.ok();
             }
             w.set_pose(target, pose);
-            placed = placed && segment_free(w, empty_hand, ee, approach, options_.planner);
+            // The empty hand retreats straight up or, when that is blocked (a planned descent
+            // that slid the body in beside the pot's load), back along the descent, as the
+            // reference's place goes down holding and up empty on one path (3.3, K-16). The
+            // hand alone is free wherever hand and body were; the path is checked anyway.
+            placed = placed && (segment_free(w, empty_hand, ee, approach, options_.planner) ||
+                                path_free(w, empty_hand, down.waypoints, options_.planner));
             if (placed) break;
           }
           ok = placed;

@@ -163,6 +163,15 @@ bool segment_free(CollisionWorld& world, const MotionQuery& q, const Pose& a, co
   return true;
 }
 
+bool path_free(CollisionWorld& world, const MotionQuery& q, std::span<const Pose> waypoints,
+               const MotionPlannerOptions& options) {
+  if (waypoints.size() == 1) return config_free(world, q, waypoints[0]);
+  for (size_t i = 1; i < waypoints.size(); ++i) {
+    if (!segment_free(world, q, waypoints[i - 1], waypoints[i], options)) return false;
+  }
+  return true;
+}
+
 MotionPlan plan_motion(CollisionWorld& world, const MotionQuery& query,
                        const MotionPlannerOptions& options, uint64_t seed) {
   WorldRestore restore(world, query.held);

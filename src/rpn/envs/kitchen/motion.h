@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,10 @@ bool config_free(CollisionWorld& world, const MotionQuery& q, const Pose& ee);
 // Whether the straight segment a -> b is collision-free at the options' resolution.
 bool segment_free(CollisionWorld& world, const MotionQuery& q, const Pose& a, const Pose& b,
                   const MotionPlannerOptions& options);
+
+// Whether every segment of the polyline `waypoints` is collision-free (segment_free each).
+bool path_free(CollisionWorld& world, const MotionQuery& q, std::span<const Pose> waypoints,
+               const MotionPlannerOptions& options);
 
 // Plans a collision-free path. The world's gripper and held-body poses are restored afterwards.
 MotionPlan plan_motion(CollisionWorld& world, const MotionQuery& query,
