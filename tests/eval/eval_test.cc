@@ -2,8 +2,10 @@
 // ground-truth ("oracle") planner's success on every grid task, and determinism across runs and
 // worker counts.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "rpn/base/rng.h"
 #include "rpn/envs/expert.h"
 #include "rpn/envs/grid/grid_tasks.h"
 #include "rpn/eval/evaluate.h"
@@ -199,6 +201,60 @@ TEST(EvaluateTest, StandardErrorOverSeeds) {
   EXPECT_EQ(j["task"], "doorkey-d2");
   EXPECT_EQ(j["config"]["seeds"].size(), 3u);
   EXPECT_TRUE(j["errors"].contains("max_step"));
+}
+
+TEST(EvaluateTest, FailuresAreListedForReplay) {
+  // One planner call is too few for DoorKey D=4, so nearly every episode fails (Max Step): the
+  // report lists the first 100 unsuccessful ones in (seed, trial) order, and each replays to the
+  // same outcome as `rpn plan --seed S --trial T` runs it.
+  EvalOptions o;
+  o.trials = 70;
+  o.seeds = 2;
+  o.max_planner_calls = 1;
+  const char* task = "doorkey-d4";
+  auto r = evaluate(
+      o, [task]() -> Result<std::unique_ptr<envs::Env>> { return make_env(task); },
+      [task]() { return planning::make_oracle_planner(make_env(task)->domain()); });
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  int64_t failed = 0;
+  for (const auto& st : r->per_seed) {
+    failed += st.trials - st.outcomes[static_cast<size_t>(Outcome::kSuccess)];
+  }
+  ASSERT_GT(failed, 100);
+  ASSERT_EQ(r->failures.size(), EvalReport::kMaxListedFailures);
+  for (size_t i = 1; i < r->failures.size(); ++i) {
+    const auto& a = r->failures[i - 1];
+    const auto& b = r->failures[i];
+    EXPECT_TRUE(a.seed < b.seed || (a.seed == b.seed && a.trial < b.trial)) << i;
+  }
+  EXPECT_EQ(r->failures.back().seed, 1u);  // the list goes on into the second seed
+  for (size_t i = 0; i < 3; ++i) {
+    const FailedTrial& f = r->failures[i];
+    EXPECT_NE(f.outcome, Outcome::kSuccess);
+    auto env = make_env(task);
+    ASSERT_TRUE(envs::draw_solvable(*env,
+                                    derive_seed(f.seed, "eval", static_cast<uint64_t>(f.trial)),
+                                    o.max_expert_tries)
+                    .ok());
+    auto planner = planning::make_oracle_planner(env->domain());
+    ASSERT_TRUE(planner.ok());
+    EpisodeOptions eo;
+    eo.max_planner_calls = 1;
+    const EpisodeResult e = run_episode(*env, **planner, eo);
+    EXPECT_EQ(e.outcome, f.outcome) << i;
+    EXPECT_EQ(e.detail, f.detail) << i;
+  }
+  const auto j = report_to_json(*r, {{"git_revision", "x"}}, nullptr);
+  ASSERT_EQ(j["failures"].size(), EvalReport::kMaxListedFailures);
+  EXPECT_EQ(j["failures"][0]["seed"], r->failures[0].seed);
+  EXPECT_EQ(j["failures"][0]["trial"], r->failures[0].trial);
+  EXPECT_EQ(j["failures"][0]["outcome"], std::string(outcome_key(r->failures[0].outcome)));
+  const std::string text = format_report(*r);
+  EXPECT_NE(text.find(fmt::format("({} in all; --out lists the first 100)", failed)),
+            std::string::npos)
+      << text;
+  // A run without failures lists none.
+  EXPECT_TRUE(oracle_eval("doorkey-d2", 20, 1, 1).failures.empty());
 }
 
 TEST(EvaluateTest, BadOptionsAreErrors) {

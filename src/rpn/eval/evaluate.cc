@@ -157,6 +157,8 @@ Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_e
       if (ep.outcome == Outcome::kSuccess) {
         success_actions += ep.primitive_actions;
         ++successes;
+      } else if (report.failures.size() < EvalReport::kMaxListedFailures) {
+        report.failures.push_back({st.seed, t, ep.outcome, ep.detail});
       }
       hasher.add<uint64_t>(st.seed);
       hasher.add<int32_t>(t);
@@ -226,6 +228,13 @@ nlohmann::json report_to_json(const EvalReport& r, const nlohmann::json& provena
   }
   std::vector<uint64_t> seed_list;
   for (const auto& s : r.per_seed) seed_list.push_back(s.seed);
+  json failures = json::array();
+  for (const auto& f : r.failures) {
+    failures.push_back({{"seed", f.seed},
+                        {"trial", f.trial},
+                        {"outcome", std::string(outcome_key(f.outcome))},
+                        {"detail", f.detail}});
+  }
   return json{
       {"format", "rpn-eval-results"},
       {"version", 1},
@@ -252,6 +261,7 @@ nlohmann::json report_to_json(const EvalReport& r, const nlohmann::json& provena
       {"expert_rejections", r.expert_rejections},
       {"outcomes_hash", r.outcomes_hash},
       {"per_seed", seeds},
+      {"failures", failures},
       {"timing", {{"wall_seconds", r.wall_seconds}, {"cpu_seconds", r.cpu_seconds}}},
       {"provenance", provenance},
   };
@@ -280,6 +290,21 @@ std::string format_report(const EvalReport& r) {
   out += fmt::format("  {:<22} {}\n", "expert rejections", r.expert_rejections);
   out += fmt::format("  {:<22} {:.1f} s wall, {:.1f} s cpu, outcomes hash {}\n", "time",
                      r.wall_seconds, r.cpu_seconds, r.outcomes_hash);
+  // A few unsuccessful trials to replay with `rpn plan --seed S --trial T` (all in --out).
+  constexpr size_t kShown = 10;
+  if (!r.failures.empty()) out += "  failures (replay with rpn plan --seed S --trial T):\n";
+  for (size_t i = 0; i < r.failures.size() && i < kShown; ++i) {
+    const FailedTrial& f = r.failures[i];
+    out += fmt::format("    seed {} trial {}: {}{}{}\n", f.seed, f.trial, outcome_name(f.outcome),
+                       f.detail.empty() ? "" : ": ", f.detail);
+  }
+  int64_t failed = 0;
+  for (const auto& st : r.per_seed) {
+    failed += st.trials - st.outcomes[static_cast<size_t>(Outcome::kSuccess)];
+  }
+  if (failed > static_cast<int64_t>(kShown)) {
+    out += fmt::format("    ({} in all; --out lists the first {})\n", failed, r.failures.size());
+  }
   return out;
 }
 

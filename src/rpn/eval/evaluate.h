@@ -57,7 +57,17 @@ struct SeedStats {
   int64_t expert_rejections = 0;
 };
 
+// An unsuccessful episode, for replay with `rpn plan --seed S --trial T` (E-12).
+struct FailedTrial {
+  uint64_t seed = 0;
+  int trial = 0;
+  Outcome outcome = Outcome::kMaxStep;
+  std::string detail;  // the episode's reason (e.g. the controller's)
+};
+
 struct EvalReport {
+  static constexpr size_t kMaxListedFailures = 100;
+
   std::string task;
   std::string planner;
   EvalOptions options;
@@ -75,6 +85,9 @@ struct EvalReport {
   int64_t expert_rejections = 0;
   std::string outcomes_hash;  // hash of every episode's (seed, trial, instance, outcome,
                               // calls, actions): equal runs have equal hashes
+  // The first kMaxListedFailures unsuccessful episodes in (seed, trial) order (all counts are in
+  // per_seed[].outcomes).
+  std::vector<FailedTrial> failures;
   double wall_seconds = 0.0;
   double cpu_seconds = 0.0;
 };
