@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "rpn/envs/expert.h"
 #include "rpn/envs/kitchen/kitchen_env.h"
 #include "rpn/symbolic/goal_text.h"
@@ -115,6 +118,32 @@ TEST(KitchenEnv, PickPlaceAndStateRules) {
   const auto blocked = env->execute(goal("On(pot, serving1)"));
   EXPECT_EQ(blocked.status, MacroStatus::kControllerFailure);
   EXPECT_EQ(env->integrity_violation(), "");
+}
+
+// The scene of kitchen-i6-d1 trial 60 (docs/decisions.md K-16), the bodies that do not matter
+// moved off the table: the orange lies close beside the pan on the stove, and the palm fits only
+// at a yaw between the reference's four grasps.
+TEST(KitchenEnv, PickTurnsTheWristBesideThePan) {
+  for (const bool teleport : {true, false}) {
+    auto env = make_env(6, 1, teleport);
+    env->reset(0);
+    for (const ObjectId o :
+         {kCabbage, kTomato, kPumpkin, kPear, kBanana, kPlate0, kPlate1, kPlate2, kPot}) {
+      env->set_pose(o, Pose{{-3.0 + 0.4 * o.index, 5.0, -2.0}, 0});
+    }
+    env->set_pose(kPan, Pose{{0.407, -0.168, 0.068}, 0.70});
+    env->set_pose(kOrange, Pose{{0.299, -0.154, 0.003}, -0.56});
+    ASSERT_TRUE(env->on(kPan, kStove));
+    ASSERT_TRUE(env->on(kOrange, kTable));
+    const MacroOutcome out = env->execute(goal("On(orange, sink)"));
+    ASSERT_EQ(out.status, MacroStatus::kOk) << out.detail;
+    EXPECT_TRUE(env->on(kOrange, kSink));
+    // The hand keeps the grasp's yaw relative to the orange: not a multiple of pi/2.
+    const double rel = env->world().gripper().yaw - env->world().pose(kOrange).yaw;
+    const double quarter = std::numbers::pi / 2;
+    const double off = std::remainder(rel, quarter);
+    EXPECT_GT(std::abs(off), 0.1) << "relative yaw " << rel;
+  }
 }
 
 TEST(KitchenEnv, SymbolicStateLayout) {
