@@ -20,7 +20,8 @@ namespace rpn::envs::kitchen {
 
 struct MotionPlannerOptions {
   int max_iterations = 3000;    // RRT-Connect iterations per query (deterministic budget)
-  double time_budget_s = 2.0;   // wall-time cap per query, s (never reached in normal runs)
+  double time_budget_s = 30.0;  // wall-time cap per query, s (a safety net, K-7: if it fires,
+                                // the result depends on the machine's load)
   double resolution_m = 0.01;   // collision-check spacing along a segment, m (yaw: 0.1 m/rad)
   Vec3 lower{-1.0, -1.0, 0.0};  // workspace bounds of the end effector, m
   Vec3 upper{1.0, 1.0, 1.2};
