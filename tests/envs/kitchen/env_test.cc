@@ -146,6 +146,23 @@ TEST(KitchenEnv, PickTurnsTheWristBesideThePan) {
   }
 }
 
+// Teleport (dataset generation) tries the higher lifts of motion planning when the 0.1 m hover
+// breaks the support relation (docs/decisions.md K-17): before, the pan lifted 0.1 m off the
+// tray often read as resting on the pot (its AABB top is the handle end), and the expert failed.
+TEST(KitchenEnv, TeleportPickLiftsHigherWhenTheHoverWouldRest) {
+  auto env = make_env(3, 2, /*teleport=*/true);
+  int failed = 0, hover = 0;
+  for (uint64_t seed = 0; seed < 60; ++seed) {
+    env->reset(seed);
+    const ExpertResult r = run_expert(*env);
+    if (r.ok()) continue;
+    ++failed;
+    if (r.reason.find("the hover would support a body") != std::string::npos) ++hover;
+  }
+  EXPECT_EQ(hover, 0) << failed << " expert failures";
+  EXPECT_LE(failed, 10);  // measured: 6 of 60 (15, 9 of them at the hover, with 0.1 m only)
+}
+
 TEST(KitchenEnv, SymbolicStateLayout) {
   auto env = make_env();
   env->reset(1);

@@ -17,7 +17,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kOnTolerance = 0.01;      // m: |base z - support top| (kitchen.md 2.2)
 constexpr double kPlaceClearance = 0.001;  // m above the support's AABB top (1.3, 3.3)
 constexpr double kLift = 0.1;              // m: approach height and the hover after a pick (3.3)
-// With motion planning, approach heights tried in order when the 0.1 m one is blocked (K-8).
+// Approach heights tried in order when the 0.1 m one is blocked (K-8; with teleport too, K-17).
 constexpr double kPlannedLifts[] = {0.1, 0.2, 0.3};
 constexpr int kPick = 1, kPlace = 2, kActivate = 3;
 
@@ -540,8 +540,8 @@ MacroOutcome KitchenEnv::do_pick(ObjectId target, const BeforeActionHook& hook, 
   const MotionQuery free_query{
       .start = saved_gripper, .goal = {}, .held = {}, .held_in_ee = {}, .ignore = {target}};
   std::string why;  // the reason the last grasp failed
-  const std::span<const double> lifts = options_.teleport ? std::span<const double>(&kLift, 1)
-                                                          : std::span<const double>(kPlannedLifts);
+  // Teleport tries the same heights (K-17): only the motions are skipped, not the checks.
+  const std::span<const double> lifts(kPlannedLifts);
   for (const Pose& grasp : top_grasps(w, target)) {
     const Vec3 grasp_pos = grasp.position;
     // The body in the end-effector frame.
