@@ -58,9 +58,8 @@ int cmd_eval(const Context& ctx) {
   std::filesystem::path out;
   if (flags->has("out")) {
     out = *flags->get("out");
-    if (std::filesystem::exists(out) && !flags->has("force")) {
-      return report_error("eval",
-                          Error{"'" + out.string() + "' exists (use --force to overwrite)"});
+    if (auto st = check_output_file(out, flags->has("force")); !st.ok()) {
+      return report_error("eval", st.error());
     }
   }
   (*probe)->reset(0);  // a valid state for the checkpoint's observation-shape check

@@ -3,6 +3,9 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <fstream>
 
 #include "cli/cli_util.h"
 #include "rpn/base/hash.h"
@@ -70,6 +73,35 @@ TEST(CliGenerate, BadInputIsOneLineAndExitTwo) {
                 .exit_code,
             0);
   EXPECT_EQ(run_rpn({"generate", "--help"}, tmp).exit_code, 0);
+}
+
+// An --out that is not a regular file (a FIFO here; a device node alike) is refused with one line,
+// with or without --force, and never replaced; --force keeps files in the parts directory that
+// generate did not write.
+TEST(CliGenerate, ForceNeverReplacesSpecialFilesOrForeignParts) {
+  TempDir tmp;
+  namespace fs = std::filesystem;
+  const auto fifo = tmp / "fifo.h5";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  for (bool force : {false, true}) {
+    std::vector<std::string> args = {"generate", "--task", "doorkey-d2", "--demos", "3",
+                                     "--out",    fifo.string(), "--quiet"};
+    if (force) args.push_back("--force");
+    auto r = run_rpn(args, tmp);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::is_fifo(fifo));
+  }
+  const auto out = tmp / "a.h5";
+  fs::create_directories(tmp / "a.h5.parts");
+  std::ofstream(tmp / "a.h5.parts" / "mine.txt") << "mine";
+  auto r = run_rpn({"generate", "--task", "doorkey-d2", "--demos", "3", "--out", out.string(),
+                    "--force", "--quiet"},
+                   tmp);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_EQ(slurp(tmp / "a.h5.parts" / "mine.txt"), "mine");
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // `rpn eval` / `rpn plan` on bad input: a one-line error and exit code 2 (docs/cli.md).
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <fstream>
 
@@ -33,6 +34,20 @@ TEST(EvalCli, BadInputIsOneLineExitTwo) {
     EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.err;
     EXPECT_TRUE(is_one_line(r.err)) << cmd << "\n" << r.err;
   }
+}
+
+// --out on a FIFO (a device node alike) is refused with one line, also with --force, and the
+// FIFO stays.
+TEST(EvalCli, OutThatIsNotARegularFileIsNeverReplaced) {
+  TempDir dir;
+  const auto fifo = dir / "fifo.json";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  auto r = run_rpn({"eval", "--planner", "oracle", "--task", "doorkey-d2", "--trials", "2",
+                    "--seeds", "1", "--out", fifo.string(), "--force"},
+                   dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_TRUE(std::filesystem::is_fifo(fifo));
 }
 
 }  // namespace

@@ -3,10 +3,12 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <tuple>
@@ -90,6 +92,51 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
       dir);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(is_one_line(r.err)) << r.err;
+}
+
+// --force only ever removes what a previous run wrote: a run directory holding the --data file or
+// any other foreign file is refused with one line (exit 2) and left as it was; a directory of an
+// earlier run is cleared and retrained; --out on a FIFO is refused and the FIFO stays.
+TEST(TrainCli, ForceNeverRemovesInputsOrForeignFiles) {
+  TempDir dir;
+  const auto [data, val] = generate_data(dir, 20);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  namespace fs = std::filesystem;
+  const auto run = dir / "run";
+  fs::create_directories(run);
+  const auto inside = run / "train.h5";
+  fs::copy_file(data, inside);
+  std::ofstream(run / "notes.txt") << "mine";
+  auto train = [&](const std::string& data_path, const fs::path& out) {
+    return run_rpn({"train", "--data", data_path, "--val", val, "--out", out.string(), "--epochs",
+                    "1", "--force", "--quiet"},
+                   dir);
+  };
+  auto r = train(inside.string(), run);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_NE(r.err.find("rpn did not write"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(inside));
+  EXPECT_EQ(slurp(run / "notes.txt"), "mine");
+
+  // An earlier run's directory (with a stale temporary of a killed writer) is replaced.
+  const auto old = dir / "old";
+  ASSERT_EQ(train(data, old).exit_code, 0);
+  std::ofstream(old / ".epoch_7.pt.tmp.4000000") << "partial";
+  std::ofstream(old / "epoch_9.pt") << "stale";
+  r = train(data, old);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(old / "epoch_1.pt"));
+  EXPECT_FALSE(fs::exists(old / "epoch_9.pt"));
+  EXPECT_FALSE(fs::exists(old / ".epoch_7.pt.tmp.4000000"));
+
+  // Not a directory: refused, never replaced.
+  const auto fifo = dir / "fifo";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  r = train(data, fifo);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_TRUE(fs::is_fifo(fifo));
 }
 
 // The parameters of two checkpoints are equal.

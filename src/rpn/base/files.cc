@@ -1,5 +1,6 @@
 #include "rpn/base/files.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -7,17 +8,127 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <fmt/format.h>
 
 namespace rpn {
 
-std::filesystem::path temp_path_for(const std::filesystem::path& path) {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Whether a process with this id runs (or exists under another user: EPERM).
+bool process_alive(long pid) {
+  if (pid <= 0) return false;
+  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+// An existing path that is not a regular file (symlinks followed): never replaced.
+bool exists_not_regular(const fs::path& path, std::string* kind) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st) || fs::is_regular_file(st)) return false;
+  *kind = fs::is_directory(st)        ? "a directory"
+          : fs::is_character_file(st) ? "a character device"
+          : fs::is_block_file(st)     ? "a block device"
+          : fs::is_fifo(st)           ? "a FIFO"
+          : fs::is_socket(st)         ? "a socket"
+                                      : "not a regular file";
+  return true;
+}
+
+}  // namespace
+
+std::optional<TempName> parse_temp_name(std::string_view name) {
+  constexpr std::string_view kMid = ".tmp.";
+  if (name.size() < 2 || name[0] != '.') return std::nullopt;
+  const size_t mid = name.rfind(kMid);
+  if (mid == std::string_view::npos || mid < 2) return std::nullopt;
+  const std::string_view digits = name.substr(mid + kMid.size());
+  if (digits.empty() || digits.size() > 9) return std::nullopt;
+  long pid = 0;
+  for (char c : digits) {
+    if (c < '0' || c > '9') return std::nullopt;
+    pid = pid * 10 + (c - '0');
+  }
+  return TempName{std::string(name.substr(1, mid - 1)), pid};
+}
+
+int remove_stale_temps(const fs::path& path) {
+  std::error_code ec;
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const std::string target = path.filename().string();
+  std::vector<fs::path> stale;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const auto t = parse_temp_name(entry.path().filename().string());
+    if (t && t->target == target && t->pid != getpid() && !process_alive(t->pid) &&
+        entry.is_regular_file(ec)) {
+      stale.push_back(entry.path());
+    }
+  }
+  int removed = 0;
+  for (const auto& p : stale) removed += fs::remove(p, ec) ? 1 : 0;
+  return removed;
+}
+
+fs::path temp_path_for(const fs::path& path) {
+  remove_stale_temps(path);
   return path.parent_path() / fmt::format(".{}.tmp.{}", path.filename().string(), getpid());
 }
 
-Status commit_atomic(const std::filesystem::path& temp, const std::filesystem::path& path) {
+Status check_output_file(const fs::path& path, bool force, std::string_view flag) {
+  std::string kind;
+  if (exists_not_regular(path, &kind)) {
+    return Error{fmt::format("{} {}: is {}, not a regular file (never replaced)", flag,
+                             path.string(), kind)};
+  }
   std::error_code ec;
+  if (!force && fs::exists(path, ec)) {
+    return Error{fmt::format("{} {}: exists (use --force to overwrite)", flag, path.string())};
+  }
+  return ok_status();
+}
+
+Status clear_owned_directory(const fs::path& dir,
+                             const std::function<bool(std::string_view name)>& owned,
+                             std::string_view flag) {
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(dir, ec);
+  if (ec || !fs::exists(st)) return ok_status();
+  if (!fs::is_directory(st)) {
+    return Error{fmt::format("{} {}: exists and is not a directory", flag, dir.string())};
+  }
+  // Everything in `dir` must be ours before anything is removed.
+  std::vector<fs::path> mine;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const auto temp = parse_temp_name(name);
+    const bool ours = owned(name) || (temp && owned(temp->target));
+    if (!ours || !entry.is_regular_file(ec) || entry.is_symlink(ec)) {
+      return Error{
+          fmt::format("{} {}: holds '{}', which rpn did not write there; --force only "
+                      "removes rpn's own files (move it away first)",
+                      flag, dir.string(), name)};
+    }
+    mine.push_back(entry.path());
+  }
+  if (ec) return Error{fmt::format("{} {}: cannot list: {}", flag, dir.string(), ec.message())};
+  for (const auto& p : mine) {
+    fs::remove(p, ec);
+    if (ec) return Error{fmt::format("{} {}: cannot remove: {}", flag, p.string(), ec.message())};
+  }
+  return ok_status();
+}
+
+Status commit_atomic(const fs::path& temp, const fs::path& path) {
+  std::error_code ec;
+  std::string kind;
+  if (exists_not_regular(path, &kind)) {
+    fs::remove(temp, ec);
+    return Error{fmt::format("cannot write '{}': it is {}, not a regular file (never replaced)",
+                             path.string(), kind)};
+  }
   std::filesystem::rename(temp, path, ec);
   if (ec) {
     std::filesystem::remove(temp, ec);

@@ -1,9 +1,14 @@
 #pragma once
-// Atomic file output: write to "<path>.tmp.<pid>" in the same directory, flush, then rename over
+// Atomic file output: write to ".<name>.tmp.<pid>" in the same directory, flush, then rename over
 // the target, so a reader never sees a half-written file and an interrupted job leaves no
-// truncated result behind.
+// truncated result behind. Temporaries of processes that died (kill -9) are removed the next time
+// the same target is written. Outputs that exist and are not regular files (device nodes, FIFOs,
+// directories) are never replaced, and run directories are only ever cleared of files rpn wrote
+// there (docs/decisions.md R-1).
 
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -18,8 +23,35 @@ Status write_file_atomic(const std::filesystem::path& path, std::string_view con
 Result<std::string> read_file(const std::filesystem::path& path);
 
 // A temporary sibling path for `path`, unique to this process, for writers that need a real file
-// (HDF5). Call commit_atomic() to move it into place.
+// (HDF5). Call commit_atomic() to move it into place. Removes the temporaries for `path` that
+// processes no longer running left behind (remove_stale_temps).
 std::filesystem::path temp_path_for(const std::filesystem::path& path);
+// Renames `temp` over `path`; refuses (and removes `temp`) when `path` exists and is not a
+// regular file.
 Status commit_atomic(const std::filesystem::path& temp, const std::filesystem::path& path);
+
+// The file name `name` without its temporary suffix when it is one of temp_path_for's names
+// (".<target>.tmp.<pid>"), with that pid; nullopt otherwise.
+struct TempName {
+  std::string target;
+  long pid = 0;
+};
+std::optional<TempName> parse_temp_name(std::string_view name);
+// Removes `path`'s temporaries whose process no longer runs; returns how many were removed.
+int remove_stale_temps(const std::filesystem::path& path);
+
+// Whether `path` may be written as an output file: an existing path that is not a regular file
+// (a directory, device node, FIFO, socket; symlinks followed) is refused, and an existing file is
+// refused without `force`. Errors name `flag` ("--out") and the path.
+Status check_output_file(const std::filesystem::path& path, bool force,
+                         std::string_view flag = "--out");
+
+// A directory rpn writes its own files into (a training run, generate's shard parts). `owned`
+// says whether a file name is one rpn writes there; temporaries of owned names count as owned.
+// Refuses, removing nothing, when `dir` is not a directory or holds anything else (another file,
+// a subdirectory, a non-regular file); otherwise removes the owned files. A missing `dir` is ok.
+Status clear_owned_directory(const std::filesystem::path& dir,
+                             const std::function<bool(std::string_view name)>& owned,
+                             std::string_view flag = "--out");
 
 }  // namespace rpn

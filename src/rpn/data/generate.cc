@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "rpn/base/files.h"
 #include "rpn/base/progress.h"
 #include "rpn/base/provenance.h"
 #include "rpn/base/rng.h"
@@ -80,6 +82,17 @@ DatasetInfo task_info(envs::Env& env, const GenerateOptions& o) {
   return info;
 }
 
+// The files generate writes into "<out>.parts": shard-NNNNN.h5.
+bool is_part_file(std::string_view name) {
+  constexpr std::string_view kPrefix = "shard-", kSuffix = ".h5";
+  if (name.size() < kPrefix.size() + 5 + kSuffix.size() || !name.starts_with(kPrefix) ||
+      !name.ends_with(kSuffix)) {
+    return false;
+  }
+  const auto digits = name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+  return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
 // A finished shard of an earlier run is reused when its attributes match this run exactly.
 bool reusable(const Shard& s, const DatasetInfo& want) {
   std::error_code ec;
@@ -121,14 +134,11 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
     return Error{fmt::format("unknown task '{}' (valid: {})", o.task, registry.names())};
   }
   std::error_code ec;
-  if (fs::is_directory(o.out, ec)) return Error{fmt::format("{} is a directory", o.out.string())};
-  if (fs::exists(o.out, ec) && !o.force) {
-    return Error{fmt::format("{} exists (use --force to overwrite)", o.out.string())};
-  }
+  RPN_RETURN_IF_ERROR(check_output_file(o.out, o.force));
 
   // The parts directory next to the output; creating it checks that the location is writable.
   const fs::path parts = fs::path(o.out.string() + ".parts");
-  if (o.force) fs::remove_all(parts, ec);
+  if (o.force) RPN_RETURN_IF_ERROR(clear_owned_directory(parts, is_part_file, "parts directory"));
   fs::create_directories(parts, ec);
   if (ec || !fs::is_directory(parts)) {
     return Error{
@@ -143,10 +153,8 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
   }
   // Temporaries of an interrupted run (shard files are written to a sibling, then renamed).
   for (const auto& entry : fs::directory_iterator(parts, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("shard-", 0) != 0 || entry.path().extension() != ".h5") {
-      fs::remove(entry.path(), ec);
-    }
+    const auto temp = parse_temp_name(entry.path().filename().string());
+    if (temp && is_part_file(temp->target)) remove_stale_temps(parts / temp->target);
   }
 
   auto first_env = registry.make(o.task);
@@ -243,7 +251,9 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
     for (int32_t r : d.episode_rejected) stats.rejected += r;
   }
   RPN_RETURN_IF_ERROR(writer->finish());
-  fs::remove_all(parts, ec);
+  // The shards are merged: remove them (a file that is not ours stays, and with it the directory).
+  (void)clear_owned_directory(parts, is_part_file, "parts directory");
+  fs::remove(parts, ec);
 
   stats.demos = total.episodes;
   stats.steps = total.steps;

@@ -77,6 +77,13 @@ Result<Sampler> parse_sampler(std::string_view name) {
 
 namespace {
 
+// The files a run writes into its directory: epoch_<n>.pt, best.pt, metrics.jsonl (their
+// temporaries are counted by clear_owned_directory).
+bool is_run_file(std::string_view name) {
+  static const std::regex re("epoch_[0-9]+\\.pt|best\\.pt|metrics\\.jsonl");
+  return std::regex_match(name.begin(), name.end(), re);
+}
+
 // The highest n with <dir>/epoch_<n>.pt, or 0.
 int last_epoch_checkpoint(const fs::path& dir) {
   int best = 0;
@@ -196,15 +203,15 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
   if (!options.hidden.empty()) config.hidden = options.hidden;
   if (auto st = config.validate(); !st.ok()) return Error{"training data: " + st.error().message};
 
-  // The run directory: fresh, replaced (--force) or resumed (--resume).
+  // The run directory: fresh, cleared of an earlier run's files (--force) or resumed (--resume).
   const fs::path& dir = options.out;
   std::error_code ec;
+  if (fs::exists(fs::symlink_status(dir, ec)) && !fs::is_directory(dir, ec)) {
+    return Error{fmt::format("--out {}: exists and is not a directory", dir.string())};
+  }
   const bool exists = fs::exists(dir, ec) && !fs::is_empty(dir, ec);
   int start_epoch = 0;
   std::optional<models::LoadedModel> resumed;
-  if (exists && fs::exists(dir) && !fs::is_directory(dir)) {
-    return Error{fmt::format("--out {}: exists and is not a directory", dir.string())};
-  }
   if (exists && options.resume) {
     start_epoch = last_epoch_checkpoint(dir);
     if (start_epoch == 0) {
@@ -239,8 +246,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
   } else if (options.resume) {
     return Error{fmt::format("--resume: nothing to resume in {}", dir.string())};
   } else if (exists) {
-    fs::remove_all(dir, ec);
-    if (ec) return Error{fmt::format("--force: cannot remove {}: {}", dir.string(), ec.message())};
+    RPN_RETURN_IF_ERROR(clear_owned_directory(dir, is_run_file));
   }
   fs::create_directories(dir, ec);
   if (ec) return Error{fmt::format("--out {}: cannot create: {}", dir.string(), ec.message())};
