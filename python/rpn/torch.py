@@ -11,12 +11,16 @@ checkpoint's state_dict loads with load_state_dict (strict) and the outputs equa
 
 Notation: B batch, N objects, D per-object features, E entities, F per-entity features,
 P predicates. Goal tensors are one-hot (B x E x P x 3) in class order (False, True, Null).
-Checkpoints are read with torch.load(weights_only=True).
+Checkpoints are read with torch.load(weights_only=True), and their checksum and finite values
+are verified as the C++ loader does (docs/data-format.md "Checkpoints").
 """
 
 import copy
+import hashlib
 import json
 import os
+import struct
+import sys
 import tempfile
 
 import torch
@@ -24,7 +28,8 @@ from torch import nn
 from torch.nn import functional as F
 
 CHECKPOINT_FORMAT = "rpn-checkpoint"
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2         # written; versions 1 (no checksum) .. 2 are read
+OLDEST_CHECKPOINT_VERSION = 1
 KINDS = ("rpn", "ss-only", "rp-only", "e2e")
 
 
@@ -319,21 +324,90 @@ def atom_symbols(values, predicates, num_predicates):
     return out
 
 
+def content_checksum(metadata, state_dict, optimizer=None):
+    """The checksum a checkpoint stores: SHA-256 over a tag, the metadata string and every tensor
+    (parameters, then Adam's step and moments when present), each tensor as name, rank, dims and
+    its float32 little-endian bytes, strings and byte runs prefixed by their u64 length; the
+    bytes of the C++ writer (src/rpn/models/checkpoint.cc)."""
+    h = hashlib.sha256()
+
+    def u64(v):
+        h.update(struct.pack("<Q", v & 0xFFFFFFFFFFFFFFFF))
+
+    def blob(b):
+        u64(len(b))
+        h.update(b)
+
+    def tensors(d):
+        u64(len(d))
+        for name in sorted(d):
+            t = d[name].detach().to("cpu").contiguous()
+            if t.dtype != torch.float32:
+                raise ValueError(f"tensor '{name}' is not float32")
+            blob(name.encode())
+            u64(t.dim())
+            for n in t.shape:
+                u64(n)
+            blob(t.numpy().astype("<f4", copy=False).tobytes())
+
+    blob(b"rpn-checkpoint/2")
+    blob(metadata.encode())
+    tensors(state_dict)
+    u64(1 if optimizer is not None else 0)
+    if optimizer is not None:
+        u64(int(optimizer["step"]))
+        tensors(optimizer["exp_avg"])
+        tensors(optimizer["exp_avg_sq"])
+    return "sha256:" + h.hexdigest()
+
+
 def load(path, map_location="cpu"):
     """The network of an rpn checkpoint with its weights, in eval mode. model.metadata holds
     the checkpoint's metadata (model config, training config, hashes, epoch); the optimizer
-    state (resume files only) is model.optimizer_state."""
-    root = torch.load(str(path), map_location=map_location, weights_only=True)
+    state (resume files only) is model.optimizer_state. A corrupt file (checksum mismatch), NaN
+    or infinite weights raise ValueError; a version-1 file (no checksum) loads with a warning."""
+    try:
+        root = torch.load(str(path), map_location=map_location, weights_only=True)
+    except (FileNotFoundError, PermissionError, IsADirectoryError):
+        raise
+    except Exception as e:  # the unpickler and zip reader raise many kinds on corrupt bytes
+        raise ValueError(f"checkpoint {path}: not a readable checkpoint (corrupt or truncated "
+                         f"file)") from e
     if not isinstance(root, dict) or root.get("format") != CHECKPOINT_FORMAT:
         raise ValueError(f"checkpoint {path}: not an rpn checkpoint (missing format tag)")
-    if root.get("version") != CHECKPOINT_VERSION:
+    version = root.get("version")
+    if not isinstance(version, int) or not (
+            OLDEST_CHECKPOINT_VERSION <= version <= CHECKPOINT_VERSION):
         raise ValueError(f"checkpoint {path}: unsupported checkpoint version (this module reads "
-                         f"{CHECKPOINT_VERSION})")
-    meta = json.loads(root["metadata"])
+                         f"{OLDEST_CHECKPOINT_VERSION} to {CHECKPOINT_VERSION})")
+    metadata, state = root.get("metadata"), root.get("state_dict")
+    optimizer = root.get("optimizer")
+    if not isinstance(metadata, str) or not isinstance(state, dict):
+        raise ValueError(f"checkpoint {path}: no metadata or state_dict")
+    if version >= 2:
+        try:
+            want = content_checksum(metadata, state, optimizer)
+        except (ValueError, KeyError, TypeError, AttributeError) as e:
+            raise ValueError(f"checkpoint {path}: {e}") from e
+        if root.get("checksum") != want:
+            raise ValueError(f"checkpoint {path}: checksum mismatch: the file is corrupt (its "
+                             f"content differs from what was written)")
+    else:
+        print(f"rpn: warning: checkpoint {path} is version 1 and has no checksum: corruption "
+              f"cannot be detected (re-save it to add one)", file=sys.stderr)
+    groups = [("parameter", state)]
+    if optimizer is not None:
+        groups += [("exp_avg", optimizer["exp_avg"]), ("exp_avg_sq", optimizer["exp_avg_sq"])]
+    for group, tensors in groups:
+        for name, t in tensors.items():
+            if not torch.isfinite(t).all():
+                raise ValueError(f"checkpoint {path}: {group} '{name}' holds NaN or infinite "
+                                 f"values")
+    meta = json.loads(metadata)
     model = make_model(meta["model"])
-    model.load_state_dict(root["state_dict"], strict=True)
+    model.load_state_dict(state, strict=True)
     model.metadata = meta
-    model.optimizer_state = root.get("optimizer")
+    model.optimizer_state = optimizer
     return model.eval()
 
 
@@ -353,8 +427,9 @@ def save(model, path, metadata=None):
     meta["extra"]["saved_by"] = "rpn.torch"
     state = {k: v.detach().to("cpu", torch.float32).clone().contiguous()
              for k, v in model.state_dict().items()}
-    root = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION,
-            "metadata": json.dumps(meta), "state_dict": state}
+    metadata = json.dumps(meta)
+    root = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "metadata": metadata,
+            "checksum": content_checksum(metadata, state), "state_dict": state}
     path = str(path)
     fd, tmp = tempfile.mkstemp(prefix=".rpn-", suffix=".pt", dir=os.path.dirname(path) or ".")
     os.close(fd)

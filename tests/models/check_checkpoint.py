@@ -1,11 +1,23 @@
 #!/usr/bin/python3
 """Loads an rpn checkpoint with Debian's python3-torch (weights_only=True), rebuilds the grid RPN's MLPs in plain
 torch from the state dict, and checks their outputs on the fixed inputs saved by the C++ test
-against the C++ model's outputs. Usage: check_checkpoint.py CHECKPOINT CASE. Exit 0 on success."""
+against the C++ model's outputs, and that the checksum the C++ writer stored is the one
+python/rpn/torch.py computes (loaded from the source tree: no build needed).
+Usage: check_checkpoint.py CHECKPOINT CASE. Exit 0 on success."""
+import importlib.util
 import json
+import pathlib
 import sys
 
 import torch
+
+
+def rpn_torch():
+    path = pathlib.Path(__file__).resolve().parents[2] / "python" / "rpn" / "torch.py"
+    spec = importlib.util.spec_from_file_location("rpn_torch_source", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def mlp(sd, prefix):
@@ -24,7 +36,7 @@ def mlp(sd, prefix):
 def main():
     ckpt = torch.load(sys.argv[1], weights_only=True)  # PyTorch >= 2.6's default
     case = torch.load(sys.argv[2])
-    assert ckpt["format"] == "rpn-checkpoint" and ckpt["version"] == 1
+    assert ckpt["format"] == "rpn-checkpoint" and ckpt["version"] == 2
     meta = json.loads(ckpt["metadata"])
     assert meta["model"]["kind"] == "rpn", meta["model"]["kind"]
     sd = ckpt["state_dict"]
@@ -50,6 +62,10 @@ def main():
             return 1
     if "optimizer" in ckpt:
         assert ckpt["optimizer"]["step"] >= 0
+    want = rpn_torch().content_checksum(ckpt["metadata"], sd, ckpt.get("optimizer"))
+    if ckpt["checksum"] != want:
+        print(f"checksum: stored {ckpt['checksum']}, computed {want}")
+        return 1
     print(f"ok: {len(sd)} tensors, max abs diff {worst:.2e}")
     return 0
 

@@ -7,8 +7,10 @@
 #include <torch/serialize.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <random>
 
 #include "rpn/base/files.h"
 #include "test_util.h"
@@ -130,6 +132,128 @@ TEST(Checkpoint, LoadsTheOlderTaggedLayout) {
   ASSERT_TRUE(now.ok());
   EXPECT_EQ(now->find("restore_type_tag"), std::string::npos);
   EXPECT_NE(now->find("_rebuild_tensor_v2"), std::string::npos);
+}
+
+// A checkpoint with optimizer state, its bytes, and whether a load of `path` gives exactly its
+// content (parameters, optimizer moments and step, metadata).
+struct Reference {
+  PlannerNet net{nullptr};
+  OptimizerState opt;
+  CheckpointMeta meta;
+  std::string bytes;
+};
+
+Reference write_reference(const std::filesystem::path& path) {
+  torch::manual_seed(7);
+  Reference r;
+  r.net = PlannerNet(doorkey(ModelKind::kRpn));
+  r.opt.step = 40;
+  for (const auto& p : r.net->named_parameters()) {
+    r.opt.exp_avg[p.key()] = torch::randn(p.value().sizes()) * 0.01;
+    r.opt.exp_avg_sq[p.key()] = torch::rand(p.value().sizes()) * 0.001;
+  }
+  r.meta = meta_for(r.net->config());
+  EXPECT_TRUE(save_checkpoint(path, r.meta, r.net, &r.opt).ok());
+  r.bytes = *read_file(path);
+  return r;
+}
+
+bool same_content(const LoadedModel& m, const Reference& r) {
+  if (m.meta.to_json() != r.meta.to_json() || !m.optimizer || m.optimizer->step != r.opt.step) {
+    return false;
+  }
+  auto mine = m.net->named_parameters();
+  for (const auto& p : r.net->named_parameters()) {
+    const auto& k = p.key();
+    if (!mine[k].equal(p.value()) || !m.optimizer->exp_avg.at(k).equal(r.opt.exp_avg.at(k)) ||
+        !m.optimizer->exp_avg_sq.at(k).equal(r.opt.exp_avg_sq.at(k))) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Every mutation of a checkpoint is either refused with one line or loads to exactly the
+// original content (a flip in bytes nothing reads): 0 silent acceptances of changed content.
+// 300 mutations: single bit flips at 200 random positions, 50 random 4 kB-aligned blocks zeroed
+// and 50 overwritten with random bytes.
+TEST(Checkpoint, EveryCorruptionIsDetected) {
+  rpn::testing::TempDir dir;
+  const Reference ref = write_reference(dir / "ref.pt");
+  const size_t n = ref.bytes.size();
+  ASSERT_GT(n, 16384u);
+  std::vector<std::string> mutants;
+  std::mt19937_64 gen(11);
+  for (int i = 0; i < 200; ++i) {
+    std::string m = ref.bytes;
+    const size_t at = static_cast<size_t>(gen() % n);
+    m[at] = static_cast<char>(m[at] ^ (1 << (gen() % 8)));
+    mutants.push_back(std::move(m));
+  }
+  for (int i = 0; i < 50; ++i) {
+    const size_t at = static_cast<size_t>(gen() % (n / 4096 + 1)) * 4096;
+    std::string zero = ref.bytes, noise = ref.bytes;
+    for (size_t k = at; k < std::min(n, at + 4096); ++k) {
+      zero[k] = 0;
+      noise[k] = static_cast<char>(gen());
+    }
+    mutants.push_back(std::move(zero));
+    mutants.push_back(std::move(noise));
+  }
+  int refused = 0, intact = 0, silent = 0;
+  for (size_t i = 0; i < mutants.size(); ++i) {
+    if (mutants[i] == ref.bytes) continue;
+    ASSERT_TRUE(write_file_atomic(dir / "m.pt", mutants[i]).ok());
+    auto loaded = load_checkpoint(dir / "m.pt");
+    if (!loaded.ok()) {
+      ++refused;
+      EXPECT_EQ(loaded.error().message.find('\n'), std::string::npos) << loaded.error().message;
+    } else if (same_content(*loaded, ref)) {
+      ++intact;
+    } else {
+      ++silent;
+      ADD_FAILURE() << "mutant " << i << " loaded with changed content";
+    }
+  }
+  EXPECT_EQ(silent, 0);
+  EXPECT_GT(refused, static_cast<int>(mutants.size()) / 2) << "intact: " << intact;
+}
+
+TEST(Checkpoint, RefusesNonFiniteWeightsAbsurdSizesAndNegativeSteps) {
+  rpn::testing::TempDir dir;
+  torch::manual_seed(3);
+  PlannerNet net(doorkey(ModelKind::kRpn));
+  auto expect_refused = [&](const std::string& file, const std::string& why) {
+    auto loaded = load_checkpoint(dir / file);
+    ASSERT_FALSE(loaded.ok()) << file;
+    EXPECT_NE(loaded.error().message.find(why), std::string::npos) << loaded.error().message;
+    EXPECT_EQ(loaded.error().message.find('\n'), std::string::npos);
+  };
+  // Metadata asking for a 2e9-wide layer: refused before the model is built.
+  auto meta = meta_for(net->config());
+  meta.model.hidden = {2000000000};
+  ASSERT_TRUE(save_checkpoint(dir / "wide.pt", meta, net).ok());
+  expect_refused("wide.pt", "hidden width 2000000000 exceeds the limit");
+  meta = meta_for(net->config());
+  meta.model.num_objects = meta.model.num_entities = 100000;
+  ASSERT_TRUE(save_checkpoint(dir / "many.pt", meta, net).ok());
+  expect_refused("many.pt", "exceed the limits");
+  // A negative optimizer step.
+  OptimizerState opt;
+  opt.step = -5;
+  for (const auto& p : net->named_parameters()) {
+    opt.exp_avg[p.key()] = torch::zeros(p.value().sizes());
+    opt.exp_avg_sq[p.key()] = torch::zeros(p.value().sizes());
+  }
+  ASSERT_TRUE(save_checkpoint(dir / "step.pt", meta_for(net->config()), net, &opt).ok());
+  expect_refused("step.pt", "optimizer step -5 is negative");
+  // NaN and infinite weights (a diverged run): the checksum matches, the values are refused.
+  {
+    torch::NoGradGuard no_grad;
+    net->named_parameters()["preimage.mlp.0.weight"].fill_(std::nanf(""));
+  }
+  ASSERT_TRUE(save_checkpoint(dir / "nan.pt", meta_for(net->config()), net).ok());
+  expect_refused("nan.pt", "parameter 'preimage.mlp.0.weight' holds NaN or infinite values");
 }
 
 TEST(Checkpoint, PythonTorchLoadsItAndReproducesOutputs) {

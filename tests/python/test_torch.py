@@ -121,7 +121,7 @@ def test_every_checkpoint_loads_with_weights_only(grid_checkpoints):
     assert any("epoch_" in f.name for f in files)  # resume files carry the optimizer state
     for f in files:
         root = torch.load(f, weights_only=True)
-        assert root["format"] == "rpn-checkpoint" and root["version"] == 1
+        assert root["format"] == "rpn-checkpoint" and root["version"] == 2
         assert all(isinstance(v, torch.Tensor) for v in root["state_dict"].values())
         if "optimizer" in root:
             assert set(root["optimizer"]) == {"step", "exp_avg", "exp_avg_sq"}
@@ -164,3 +164,33 @@ def test_python_fine_tune_round_trips_to_the_cpp_planner(grid_checkpoints, grid_
     assert rpn.load_planner(out).plan(env)["trace"]
     r = run_rpn("eval", "--task", "doorkey-d2", "--model", out, "--trials", 3, "--seeds", 1)
     assert "success" in r.stdout.lower()
+
+
+def test_load_verifies_the_checksum_and_finite_values(grid_checkpoints, workdir):
+    """rpn.torch.load refuses what the C++ loader refuses (docs/decisions.md RL-3): a flipped bit
+    or a zeroed 4 kB block in the weights (checksum mismatch), NaN weights; a version-1 file
+    (no checksum) loads with a warning."""
+    good = grid_checkpoints["rpn"].read_bytes()
+    mid = len(good) // 2 // 4096 * 4096
+    flipped = bytearray(good)
+    flipped[mid + 100] ^= 0x20
+    zeroed = bytearray(good)
+    zeroed[mid:mid + 4096] = bytes(4096)
+    for name, data in (("flipped.pt", flipped), ("zeroed.pt", zeroed)):
+        path = workdir / name
+        path.write_bytes(bytes(data))
+        with pytest.raises(ValueError, match="corrupt"):
+            rt.load(path)
+    root = torch.load(grid_checkpoints["rpn"], weights_only=True)
+    name = sorted(root["state_dict"])[0]
+    root["state_dict"][name] = torch.full_like(root["state_dict"][name], float("nan"))
+    root["checksum"] = rt.content_checksum(root["metadata"], root["state_dict"],
+                                           root.get("optimizer"))
+    torch.save(root, workdir / "nan.pt")
+    with pytest.raises(ValueError, match="NaN"):
+        rt.load(workdir / "nan.pt")
+    old = torch.load(grid_checkpoints["rpn"], weights_only=True)
+    old["version"] = 1
+    del old["checksum"]
+    torch.save(old, workdir / "v1.pt")
+    assert rt.load(workdir / "v1.pt").metadata["model"]["kind"] == "rpn"

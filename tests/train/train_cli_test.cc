@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -137,6 +138,50 @@ TEST(TrainCli, ForceNeverRemovesInputsOrForeignFiles) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(is_one_line(r.err)) << r.err;
   EXPECT_TRUE(fs::is_fifo(fifo));
+}
+
+// A corrupted checkpoint (bit flips or a zeroed 4 kB block in the middle of the weights) is refused
+// by `rpn eval` with one line and exit 2; a corrupted epoch checkpoint stops --resume alike.
+TEST(TrainCli, CorruptCheckpointIsOneLineExitTwo) {
+  TempDir dir;
+  const auto [data, val] = generate_data(dir, 20);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const auto run = dir / "run";
+  ASSERT_EQ(run_rpn({"train", "--data", data, "--val", val, "--out", run.string(), "--epochs", "2",
+                     "--stop-after", "1", "--quiet"},
+                    dir)
+                .exit_code,
+            0);
+  const std::string good = slurp(run / "best.pt");
+  ASSERT_GT(good.size(), 3 * 4096u);
+  auto eval = [&](const std::string& bytes) {
+    std::ofstream(dir / "bad.pt", std::ios::binary) << bytes;
+    return run_rpn({"eval", "--task", "doorkey-d2", "--model", (dir / "bad.pt").string(),
+                    "--trials", "1", "--seeds", "1"},
+                   dir);
+  };
+  std::string zeroed = good, flipped = good;
+  const size_t mid = good.size() / 2 / 4096 * 4096;
+  std::fill(zeroed.begin() + static_cast<long>(mid), zeroed.begin() + static_cast<long>(mid + 4096),
+            '\0');
+  flipped[mid + 123] = static_cast<char>(flipped[mid + 123] ^ 0x10);
+  for (const std::string* bytes : {&zeroed, &flipped}) {
+    auto r = eval(*bytes);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("corrupt"), std::string::npos) << r.err;
+  }
+  // The same corruption of the resume checkpoint stops --resume with one line.
+  {
+    std::string e = slurp(run / "epoch_1.pt");
+    e[e.size() / 2] = static_cast<char>(e[e.size() / 2] ^ 0x01);
+    std::ofstream(run / "epoch_1.pt", std::ios::binary) << e;
+  }
+  auto r = run_rpn({"train", "--data", data, "--val", val, "--out", run.string(), "--epochs", "2",
+                    "--resume", "--quiet"},
+                   dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
 }
 
 // The parameters of two checkpoints are equal.

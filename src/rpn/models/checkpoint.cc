@@ -7,7 +7,11 @@
 #include <torch/serialize.h>
 #include <torch/torch.h>
 
+#include <cstdio>
+#include <functional>
+
 #include "rpn/base/files.h"
+#include "rpn/base/hash.h"
 
 namespace rpn::models {
 
@@ -70,6 +74,68 @@ std::vector<char> save_plain_pickle(const c10::IValue& root) {
   return out;
 }
 
+// The checksum of a checkpoint's content (docs/data-format.md "Checkpoints"): SHA-256 over a
+// tag, the metadata string and every tensor (parameters, then Adam's step and moments when
+// present), each tensor as name, rank, dims and its float32 little-endian bytes, every string and
+// byte run prefixed by its length (u64 little-endian). rpn.torch computes the same bytes.
+class ContentDigest {
+ public:
+  void u64(uint64_t v) { buf_.append(reinterpret_cast<const char*>(&v), sizeof v); }
+  void bytes(const void* p, size_t n) {
+    u64(n);
+    buf_.append(static_cast<const char*>(p), n);
+  }
+  void str(std::string_view s) { bytes(s.data(), s.size()); }
+  // Precondition: float32 tensors.
+  void tensors(const std::map<std::string, torch::Tensor>& m) {
+    u64(m.size());
+    for (const auto& [name, t] : m) {
+      const torch::Tensor c = t.contiguous();
+      str(name);
+      u64(static_cast<uint64_t>(c.dim()));
+      for (int64_t d : c.sizes()) u64(static_cast<uint64_t>(d));
+      bytes(c.data_ptr(), static_cast<size_t>(c.numel()) * sizeof(float));
+    }
+  }
+  std::string hex() const {
+    return "sha256:" + sha256_hex({reinterpret_cast<const uint8_t*>(buf_.data()), buf_.size()});
+  }
+
+ private:
+  std::string buf_;
+};
+
+std::string content_checksum(const std::string& metadata,
+                             const std::map<std::string, torch::Tensor>& params,
+                             const OptimizerState* optimizer) {
+  ContentDigest d;
+  d.str("rpn-checkpoint/2");
+  d.str(metadata);
+  d.tensors(params);
+  d.u64(optimizer != nullptr ? 1 : 0);
+  if (optimizer != nullptr) {
+    d.u64(static_cast<uint64_t>(optimizer->step));
+    d.tensors(optimizer->exp_avg);
+    d.tensors(optimizer->exp_avg_sq);
+  }
+  return d.hex();
+}
+
+// Named tensor maps ("parameter", "exp_avg", ...); a null map is skipped.
+using NamedTensors = std::pair<const std::map<std::string, torch::Tensor>*, const char*>;
+
+// "<group> '<name>'" of the first tensor for which `bad` holds.
+std::optional<std::string> find_tensor(const std::vector<NamedTensors>& groups,
+                                       const std::function<bool(const torch::Tensor&)>& bad) {
+  for (const auto& [tensors, group] : groups) {
+    if (tensors == nullptr) continue;
+    for (const auto& [name, t] : *tensors) {
+      if (bad(t)) return fmt::format("{} '{}'", group, name);
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 nlohmann::json CheckpointMeta::to_json() const {
@@ -105,10 +171,12 @@ Status save_checkpoint(const std::filesystem::path& path, const CheckpointMeta& 
                        PlannerNet& net, const OptimizerState* optimizer) {
   std::map<std::string, torch::Tensor> params;
   for (const auto& p : net->named_parameters()) params[p.key()] = p.value();
+  const std::string metadata = meta.to_json().dump();
   GenericDict root = string_dict();
   root.insert("format", std::string("rpn-checkpoint"));
   root.insert("version", static_cast<int64_t>(kCheckpointVersion));
-  root.insert("metadata", meta.to_json().dump());
+  root.insert("metadata", metadata);
+  root.insert("checksum", content_checksum(metadata, params, optimizer));
   root.insert("state_dict", tensor_dict(params));
   if (optimizer != nullptr) {
     GenericDict opt = string_dict();
@@ -149,14 +217,75 @@ Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,
     return fail("not an rpn checkpoint (missing format tag)");
   }
   const auto version = get("version");
-  if (!version || !version->isInt() || version->toInt() != kCheckpointVersion) {
-    return fail(
-        fmt::format("unsupported checkpoint version (this build reads {})", kCheckpointVersion));
+  if (!version || !version->isInt() || version->toInt() < kOldestCheckpointVersion ||
+      version->toInt() > kCheckpointVersion) {
+    return fail(fmt::format("unsupported checkpoint version (this build reads {} to {})",
+                            kOldestCheckpointVersion, kCheckpointVersion));
+  }
+
+  // The content as read: metadata, parameters, optimizer state.
+  const auto meta_value = get("metadata");
+  if (!meta_value || !meta_value->isString()) return fail("no metadata");
+  const auto sd_value = get("state_dict");
+  if (!sd_value) return fail("no state_dict");
+  auto sd = read_tensor_dict(*sd_value, "state_dict");
+  if (!sd.ok()) return fail(sd.error().message);
+  std::optional<OptimizerState> optimizer;
+  if (const auto opt = get("optimizer"); opt.has_value()) {
+    if (!opt->isGenericDict()) return fail("optimizer state is not a dict");
+    const GenericDict od = opt->toGenericDict();
+    auto step = od.find(std::string("step"));
+    auto m1 = od.find(std::string("exp_avg"));
+    auto m2 = od.find(std::string("exp_avg_sq"));
+    if (step == od.end() || !step->value().isInt() || m1 == od.end() || m2 == od.end()) {
+      return fail("optimizer state is incomplete");
+    }
+    OptimizerState os;
+    os.step = step->value().toInt();
+    if (os.step < 0) return fail(fmt::format("optimizer step {} is negative", os.step));
+    auto a = read_tensor_dict(m1->value(), "exp_avg");
+    auto b = read_tensor_dict(m2->value(), "exp_avg_sq");
+    if (!a.ok()) return fail(a.error().message);
+    if (!b.ok()) return fail(b.error().message);
+    os.exp_avg = std::move(*a);
+    os.exp_avg_sq = std::move(*b);
+    optimizer = std::move(os);
+  }
+  const std::vector<NamedTensors> groups = {
+      {&*sd, "parameter"},
+      {optimizer ? &optimizer->exp_avg : nullptr, "exp_avg"},
+      {optimizer ? &optimizer->exp_avg_sq : nullptr, "exp_avg_sq"}};
+  if (auto name = find_tensor(groups, [](const torch::Tensor& t) {
+        return t.scalar_type() != torch::kFloat32;
+      })) {
+    return fail(*name + " is not float32");
+  }
+
+  // The checksum over that content (version 2 on); version 1 files load with a warning
+  // (docs/decisions.md RL-3).
+  if (version->toInt() >= 2) {
+    const auto stored = get("checksum");
+    if (!stored || !stored->isString()) return fail("no checksum (corrupt file)");
+    const std::string want = content_checksum(meta_value->toStringRef(), *sd,
+                                              optimizer ? &*optimizer : nullptr);
+    if (stored->toStringRef() != want) {
+      return fail("checksum mismatch: the file is corrupt (its content differs from what was "
+                  "written)");
+    }
+  } else {
+    std::fprintf(stderr,
+                 "rpn: warning: checkpoint %s is version 1 and has no checksum: corruption "
+                 "cannot be detected (re-save it to add one)\n",
+                 path.string().c_str());
+  }
+  // Finite values only (a checksum does not catch NaN written by a diverged run).
+  if (auto name = find_tensor(groups, [](const torch::Tensor& t) {
+        return !torch::isfinite(t).all().item<bool>();
+      })) {
+    return fail(*name + " holds NaN or infinite values");
   }
 
   // Metadata.
-  const auto meta_value = get("metadata");
-  if (!meta_value || !meta_value->isString()) return fail("no metadata");
   nlohmann::json meta_json;
   try {
     meta_json = nlohmann::json::parse(meta_value->toStringRef());
@@ -171,10 +300,6 @@ Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,
   }
 
   // Parameters: exactly the model's names and shapes.
-  const auto sd_value = get("state_dict");
-  if (!sd_value) return fail("no state_dict");
-  auto sd = read_tensor_dict(*sd_value, "state_dict");
-  if (!sd.ok()) return fail(sd.error().message);
   LoadedModel out;
   out.meta = *meta;
   out.net = PlannerNet(meta->model);
@@ -197,26 +322,7 @@ Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,
     }
   }
 
-  // Optimizer state (resume only).
-  if (const auto opt = get("optimizer"); opt.has_value()) {
-    if (!opt->isGenericDict()) return fail("optimizer state is not a dict");
-    const GenericDict od = opt->toGenericDict();
-    auto step = od.find(std::string("step"));
-    auto m1 = od.find(std::string("exp_avg"));
-    auto m2 = od.find(std::string("exp_avg_sq"));
-    if (step == od.end() || !step->value().isInt() || m1 == od.end() || m2 == od.end()) {
-      return fail("optimizer state is incomplete");
-    }
-    OptimizerState os;
-    os.step = step->value().toInt();
-    auto a = read_tensor_dict(m1->value(), "exp_avg");
-    auto b = read_tensor_dict(m2->value(), "exp_avg_sq");
-    if (!a.ok()) return fail(a.error().message);
-    if (!b.ok()) return fail(b.error().message);
-    os.exp_avg = std::move(*a);
-    os.exp_avg_sq = std::move(*b);
-    out.optimizer = std::move(os);
-  }
+  out.optimizer = std::move(optimizer);  // resume only
   out.net->eval();
   return out;
 }

@@ -4,8 +4,9 @@
 // default that is; rpn.torch.load builds the nn.Module). torch.save's zip layout with untagged
 // plain dicts; files written before (TorchScript-tagged dicts) still load here. Layout
 // (docs/data-format.md "Checkpoints"): a dict
-//   {"format": "rpn-checkpoint", "version": 1,
+//   {"format": "rpn-checkpoint", "version": 2,
 //    "metadata": JSON string (model config, training config, data sha256, git revision, epoch),
+//    "checksum": "sha256:<hex>" over the metadata and every tensor (verified on every load),
 //    "state_dict": {parameter name: float32 tensor},
 //    "optimizer": {"step": int, "exp_avg": {name: tensor}, "exp_avg_sq": {name: tensor}}
 //    (optional)}
@@ -26,7 +27,8 @@
 
 namespace rpn::models {
 
-inline constexpr int kCheckpointVersion = 1;
+inline constexpr int kCheckpointVersion = 2;        // written (with a checksum)
+inline constexpr int kOldestCheckpointVersion = 1;  // read: version 1 has no checksum (RL-3)
 
 struct CheckpointMeta {
   ModelConfig model;
@@ -57,7 +59,9 @@ struct LoadedModel {
 Status save_checkpoint(const std::filesystem::path& path, const CheckpointMeta& meta,
                        PlannerNet& net, const OptimizerState* optimizer = nullptr);
 
-// Reads and checks a checkpoint: the file, format and version, the metadata, and that the state
+// Reads and checks a checkpoint: the file, format and version, the checksum over its content
+// (version 2; a version-1 file loads with a warning on stderr), finite float32 tensors, the
+// metadata (sizes within ModelConfig's bounds before anything is allocated), and that the state
 // dict has exactly the parameters (names and shapes) of the model its config builds. With
 // `expect_kind`, a checkpoint of another kind is refused. Errors are one line naming the file.
 Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,

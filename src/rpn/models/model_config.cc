@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 namespace rpn::models {
@@ -10,6 +11,16 @@ namespace rpn::models {
 namespace {
 
 constexpr int kImageSize = 24;  // IMAGE_SIZE (rpn_pb.py:12)
+
+// Upper bounds on sizes, checked before anything is allocated (docs/decisions.md RL-4): far above
+// any domain we build (grid N = 12, kitchen N = 18; widths 64 .. 256) and low enough that a model
+// of maximal sizes still fits in memory.
+constexpr int kMaxObjects = 256;             // N
+constexpr int kMaxPredicates = 1024;         // P
+constexpr int64_t kMaxRowWidth = 1 << 16;    // D of raw observation rows
+constexpr int kMaxWidth = 16384;             // every hidden / encoder width
+constexpr size_t kMaxHiddenLayers = 16;
+constexpr int64_t kMaxLayerWeights = 1 << 28;  // inputs x width of the widest first layer (1 GiB)
 
 std::string shape_text(const std::vector<int64_t>& shape) {
   return fmt::format("({})", fmt::join(shape, " x "));
@@ -58,6 +69,10 @@ Status ModelConfig::validate() const {
     return Error{fmt::format("model config: N = {} and P = {} must be positive", num_objects,
                              num_predicates)};
   }
+  if (num_objects > kMaxObjects || num_predicates > kMaxPredicates) {
+    return Error{fmt::format("model config: N = {} and P = {} exceed the limits {} and {}",
+                             num_objects, num_predicates, kMaxObjects, kMaxPredicates)};
+  }
   if (num_entities != num_objects && num_entities != num_objects + num_objects * num_objects) {
     return Error{fmt::format("model config: E = {} is neither N = {} nor N + N^2 = {}",
                              num_entities, num_objects, num_objects + num_objects * num_objects)};
@@ -74,17 +89,40 @@ Status ModelConfig::validate() const {
                              shape_text(s), s[0], num_objects)};
   }
   if (s.size() == 2 && s[1] <= 0) return Error{"model config: empty observation rows"};
+  if (s.size() == 2 && s[1] > kMaxRowWidth) {
+    return Error{fmt::format("model config: observation rows of {} exceed the limit {}", s[1],
+                             kMaxRowWidth)};
+  }
   if (s.size() == 4 && (s[1] != kImageSize || s[2] != kImageSize || s[3] != 3)) {
     return Error{fmt::format("model config: image observations must be (N x 24 x 24 x 3), got {}",
                              shape_text(s))};
   }
   if (hidden.empty()) return Error{"model config: no hidden layers"};
+  if (hidden.size() > kMaxHiddenLayers) {
+    return Error{fmt::format("model config: {} hidden layers exceed the limit {}", hidden.size(),
+                             kMaxHiddenLayers)};
+  }
   for (int h : hidden) {
     if (h <= 0) return Error{fmt::format("model config: hidden width {} is not positive", h)};
+    if (h > kMaxWidth) {
+      return Error{fmt::format("model config: hidden width {} exceeds the limit {}", h, kMaxWidth)};
+    }
   }
   if (symbol_encoder < 0 || image_encoding <= 0 || reachable_hidden1 <= 0 ||
       reachable_hidden2 <= 0) {
     return Error{"model config: encoder widths must be positive (symbol_encoder >= 0)"};
+  }
+  for (int w : {symbol_encoder, image_encoding, reachable_hidden1, reachable_hidden2}) {
+    if (w > kMaxWidth) {
+      return Error{fmt::format("model config: encoder width {} exceeds the limit {}", w, kMaxWidth)};
+    }
+  }
+  // The widest first layer: a flat head's input [objects N*D, goal E*P*3] times its width.
+  const int64_t inputs = int64_t{num_objects} * object_features() + int64_t{cells()} * 3;
+  const int64_t width = *std::max_element(hidden.begin(), hidden.end());
+  if (inputs * width > kMaxLayerWeights) {
+    return Error{fmt::format("model config: a first layer of {} x {} weights exceeds the limit {}",
+                             inputs, width, kMaxLayerWeights)};
   }
   return ok_status();
 }
