@@ -5,8 +5,12 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
 
 #include "data/toy_env.h"
 #include "rpn/base/files.h"
@@ -117,6 +121,59 @@ TEST(Generate, ResumesFromFinishedShards) {
   auto other = generate_dataset(toy_registry(), o);
   ASSERT_TRUE(other.ok());
   EXPECT_EQ(other->shards_reused, 0);
+}
+
+// Flips one bit in the middle of `path` (or zeroes `block` bytes there).
+void corrupt(const fs::path& path, size_t block = 0) {
+  auto bytes = read_file(path);
+  ASSERT_TRUE(bytes.ok());
+  const size_t mid = bytes->size() / 2;
+  if (block == 0) {
+    (*bytes)[mid] = static_cast<char>((*bytes)[mid] ^ 0x04);
+  } else {
+    std::fill(bytes->begin() + static_cast<long>(mid - block / 2),
+              bytes->begin() + static_cast<long>(mid + block / 2), '\0');
+  }
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(std::fwrite(bytes->data(), 1, bytes->size(), f), bytes->size());
+  std::fclose(f);
+}
+
+// A rerun verifies each finished shard against the checksum recorded when it was finished: a
+// shard with a flipped bit, a zeroed block or no checksum is regenerated (not merged, not an
+// error), and the final file equals a clean run's; a temporary of the output left by a killed
+// merge (a dead pid) is removed.
+TEST(Generate, ResumeRegeneratesCorruptShards) {
+  rpn::testing::TempDir tmp;
+  const auto out = tmp / "r.h5";
+  auto o = options(out, 1);
+  o.shard_size = 25;
+  auto clean = options(tmp / "clean.h5", 1);
+  clean.shard_size = 25;
+  ASSERT_TRUE(generate_dataset(toy_registry(), clean).ok());
+  // Interrupted inside the fifth shard (about 10 % of toy instances are rejected).
+  ASSERT_FALSE(generate_dataset(toy_registry(std::make_shared<std::atomic<int>>(0), 118), o).ok());
+  const auto parts = tmp / "r.h5.parts";
+  for (const char* s : {"shard-00000.h5", "shard-00001.h5", "shard-00002.h5", "shard-00003.h5"}) {
+    ASSERT_TRUE(fs::exists(parts / s)) << s;
+  }
+  corrupt(parts / "shard-00000.h5");
+  corrupt(parts / "shard-00001.h5", 4096);
+  fs::remove(parts / "shard-00002.h5.sha256");
+  // A killed merge's temporary (a pid that no longer runs).
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  waitpid(child, nullptr, 0);
+  const auto stale = tmp / (".r.h5.tmp." + std::to_string(child));
+  ASSERT_TRUE(write_file_atomic(stale, std::string(100000, 'x')).ok());
+
+  auto rerun = generate_dataset(toy_registry(), o);
+  ASSERT_TRUE(rerun.ok()) << rerun.error().message;
+  EXPECT_EQ(rerun->shards_reused, 1);  // shard 3 only
+  EXPECT_EQ(*sha256_file(out), *sha256_file(tmp / "clean.h5"));
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_FALSE(fs::exists(parts));
 }
 
 TEST(Generate, BadInput) {

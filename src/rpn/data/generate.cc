@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "rpn/base/files.h"
+#include "rpn/base/hash.h"
 #include "rpn/base/progress.h"
 #include "rpn/base/provenance.h"
 #include "rpn/base/rng.h"
@@ -82,9 +83,12 @@ DatasetInfo task_info(envs::Env& env, const GenerateOptions& o) {
   return info;
 }
 
-// The files generate writes into "<out>.parts": shard-NNNNN.h5.
+constexpr std::string_view kChecksumSuffix = ".sha256";
+
+// The files generate writes into "<out>.parts": shard-NNNNN.h5 and its shard-NNNNN.h5.sha256.
 bool is_part_file(std::string_view name) {
   constexpr std::string_view kPrefix = "shard-", kSuffix = ".h5";
+  if (name.ends_with(kChecksumSuffix)) name.remove_suffix(kChecksumSuffix.size());
   if (name.size() < kPrefix.size() + 5 + kSuffix.size() || !name.starts_with(kPrefix) ||
       !name.ends_with(kSuffix)) {
     return false;
@@ -93,21 +97,39 @@ bool is_part_file(std::string_view name) {
   return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-// A finished shard of an earlier run is reused when its attributes match this run exactly.
+// The SHA-256 of a finished shard's bytes, recorded beside it once the shard is in place
+// (docs/decisions.md RL-5).
+fs::path checksum_of(const fs::path& shard) {
+  return fs::path(shard.string() + std::string(kChecksumSuffix));
+}
+
+// A finished shard of an earlier run is reused when its bytes have the checksum recorded when it
+// was finished and its attributes match this run exactly; anything else is regenerated.
 bool reusable(const Shard& s, const DatasetInfo& want) {
   std::error_code ec;
   if (!fs::is_regular_file(s.path, ec)) return false;
+  auto recorded = read_file(checksum_of(s.path));
+  auto actual = sha256_file(s.path);
+  if (!recorded.ok() || !actual.ok() || *recorded != *actual + "\n") return false;
   auto info = read_dataset_info(s.path);
   if (!info.ok()) return false;
   DatasetInfo w = want;
   w.generator_config = s.config;
-  return *info == w;
+  return *info == w && read_dataset_sizes(s.path).ok();
+}
+
+// Removes a shard and its checksum, so that the next run regenerates it.
+void discard_shard(const fs::path& shard) {
+  std::error_code ec;
+  fs::remove(checksum_of(shard), ec);
+  fs::remove(shard, ec);
 }
 
 // `d` is the worker's buffer, reused across shards (keeps its capacity).
 Status generate_shard(envs::Env& env, const GenerateOptions& o, const DatasetInfo& base,
                       const Shard& s, const std::atomic<bool>& stop, Progress& progress,
                       Dataset& d) {
+  discard_shard(s.path);  // an earlier, unverifiable version
   d.clear();
   d.info = base;
   d.info.generator_config = s.config;
@@ -120,7 +142,11 @@ Status generate_shard(envs::Env& env, const GenerateOptions& o, const DatasetInf
     d.append(*ep);
     progress.advance();
   }
-  return write_dataset(s.path, d, WriteOptions{.compress = false});
+  RPN_RETURN_IF_ERROR(write_dataset(s.path, d, WriteOptions{.compress = false}));
+  // The shard is finished once its checksum is recorded.
+  auto sha = sha256_file(s.path);
+  if (!sha.ok()) return sha.error();
+  return write_file_atomic(checksum_of(s.path), *sha + "\n");
 }
 
 }  // namespace
@@ -230,10 +256,15 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
   progress.finish();
 
   // Merge in shard order, one shard in memory at a time, into a file sized up front.
+  // A shard that fails to read here is removed, so that a rerun regenerates it.
+  auto unreadable = [](const Shard& s, const Error& e) {
+    discard_shard(s.path);
+    return Error{fmt::format("{} (removed: a rerun regenerates it)", e.message)};
+  };
   DatasetSizes total;
   for (const Shard& s : shards) {
     auto z = read_dataset_sizes(s.path);
-    if (!z.ok()) return z.error();
+    if (!z.ok()) return unreadable(s, z.error());
     total += *z;
   }
   DatasetInfo info = base;
@@ -241,7 +272,7 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
   std::unique_ptr<DatasetWriter> writer;
   Dataset d;  // one shard at a time, capacity reused
   for (const Shard& s : shards) {
-    RPN_RETURN_IF_ERROR(read_dataset_into(s.path, &d));
+    if (auto st = read_dataset_into(s.path, &d); !st.ok()) return unreadable(s, st.error());
     if (!writer) {
       auto w = DatasetWriter::create(o.out, info, total, d.extra_specs());
       if (!w.ok()) return w.error();

@@ -6,8 +6,9 @@
 // split into fixed shards of `shard_size` demonstrations, written atomically as
 // "<out>.parts/shard-NNNNN.h5" by `workers` threads (each with its own Env), then merged in shard
 // order into `out` atomically; the parts directory is removed afterwards. A rerun after an
-// interruption reuses every finished shard whose configuration matches. The output bytes do not
-// depend on `workers`.
+// interruption reuses every finished shard whose configuration matches and whose bytes have the
+// SHA-256 recorded beside it ("shard-NNNNN.h5.sha256") when it was finished; other shards are
+// regenerated. The output bytes do not depend on `workers`.
 
 #include <cstdint>
 #include <filesystem>
