@@ -3,9 +3,12 @@
 #include <cstdio>
 #include <utility>
 
+#include "rpn/base/write_error.h"
+
 namespace rpn::cli {
 
 int report_error(std::string_view command, const Error& error, int code) {
+  if (is_write_failure(error)) code = kExitFailure;  // one code for a full disk, every command
   std::fprintf(stderr, "rpn %.*s: %s\n", static_cast<int>(command.size()), command.data(),
                error.message.c_str());
   return code;

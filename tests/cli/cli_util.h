@@ -1,9 +1,13 @@
 #pragma once
 // Runs build/rpn as a user would and captures its exit code, stdout and stderr.
 
+#include <sys/mount.h>
 #include <sys/wait.h>
 
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -58,5 +62,43 @@ inline RunResult run_rpn(const std::vector<std::string>& args, const TempDir& di
 inline bool is_one_line(const std::string& s) {
   return !s.empty() && s.back() == '\n' && s.find('\n') == s.size() - 1;
 }
+
+// A tmpfs of `bytes` mounted at dir/<name> for the test's lifetime (a full disk on demand); needs
+// root. ok() is false (with why()) where mounting is not allowed: the caller skips.
+class SmallTmpfs {
+ public:
+  SmallTmpfs(const TempDir& dir, const std::string& name, size_t bytes) : path_(dir / name) {
+    std::filesystem::create_directories(path_);
+    const std::string opts = "size=" + std::to_string(bytes);
+    if (::mount("tmpfs", path_.c_str(), "tmpfs", 0, opts.c_str()) == 0) {
+      mounted_ = true;
+    } else {
+      why_ = std::string("cannot mount a tmpfs (needs root): ") + std::strerror(errno);
+    }
+  }
+  ~SmallTmpfs() {
+    if (mounted_) ::umount2(path_.c_str(), MNT_DETACH);
+  }
+  bool ok() const { return mounted_; }
+  const std::string& why() const { return why_; }
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& p) const { return path_ / p; }
+  // Fills the file system but for about `leave` bytes.
+  void fill(size_t leave) const {
+    std::FILE* f = std::fopen((path_ / "filler").c_str(), "wb");
+    if (f == nullptr) return;
+    const std::string block(4096, 'x');
+    while (std::fwrite(block.data(), 1, block.size(), f) == block.size() && std::fflush(f) == 0) {
+    }
+    std::fclose(f);
+    std::filesystem::resize_file(path_ / "filler",
+                                 std::filesystem::file_size(path_ / "filler") - leave);
+  }
+
+ private:
+  std::filesystem::path path_;
+  bool mounted_ = false;
+  std::string why_;
+};
 
 }  // namespace rpn::testing

@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <fstream>
+#include <tuple>
 
 #include "cli/cli_util.h"
 #include "rpn/base/hash.h"
@@ -102,6 +103,35 @@ TEST(CliGenerate, ForceNeverReplacesSpecialFilesOrForeignParts) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(is_one_line(r.err)) << r.err;
   EXPECT_EQ(slurp(tmp / "a.h5.parts" / "mine.txt"), "mine");
+}
+
+// On a full disk, shard writing (a 2 MB tmpfs: the first 50-demo shard, ~2.9 MB uncompressed,
+// does not fit) and the final merge (5960 KiB: the two shards of 100 demos, ~5.7 MiB, fit, the
+// compressed ~0.37 MB output does not) fail with one line and exit 1 (docs/cli.md "Exit codes"):
+// no crash at exit (HDF5's exit-time cleanup crashed with SIGSEGV), no temporary left beside the
+// output, finished shards kept for a rerun.
+TEST(CliGenerate, DiskFullIsOneLineExitOne) {
+  TempDir tmp;
+  for (const auto& [bytes, demos, stage] :
+       {std::tuple{size_t{2} << 20, "100", "shard"}, std::tuple{size_t{5960} << 10, "100", "merge"}}) {
+    SmallTmpfs disk(tmp, stage, bytes);
+    if (!disk.ok()) GTEST_SKIP() << disk.why();
+    const auto out = disk / "a.h5";
+    auto r = run_rpn({"generate", "--task", "doorkey-d2", "--demos", demos, "--shard-size", "50",
+                      "--out", out.string(), "--quiet"},
+                     tmp);
+    EXPECT_EQ(r.exit_code, 1) << stage << ": " << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("disk full"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+    for (const auto& e : std::filesystem::recursive_directory_iterator(disk.path())) {
+      EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+    }
+    if (std::string(stage) == "merge") {
+      EXPECT_NE(r.err.find(out.string() + ": "), std::string::npos) << r.err;  // the merge failed
+      EXPECT_TRUE(std::filesystem::exists(disk / "a.h5.parts/shard-00001.h5.sha256"));
+    }
+  }
 }
 
 }  // namespace

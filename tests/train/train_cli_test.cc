@@ -184,6 +184,26 @@ TEST(TrainCli, CorruptCheckpointIsOneLineExitTwo) {
   EXPECT_TRUE(is_one_line(r.err)) << r.err;
 }
 
+// A full disk while writing checkpoints: one line, exit 1 (the exit code of every command's write
+// failures, docs/cli.md), and no temporary left in the run directory.
+TEST(TrainCli, DiskFullIsOneLineExitOne) {
+  TempDir dir;
+  SmallTmpfs disk(dir, "disk", 1 << 20);
+  if (!disk.ok()) GTEST_SKIP() << disk.why();
+  const auto [data, val] = generate_data(dir, 20);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  disk.fill(8192);
+  auto r = run_rpn({"train", "--data", data, "--val", val, "--out", (disk / "run").string(),
+                    "--epochs", "1", "--quiet"},
+                   dir);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_NE(r.err.find("disk full"), std::string::npos) << r.err;
+  for (const auto& e : std::filesystem::directory_iterator(disk / "run")) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  }
+}
+
 // The parameters of two checkpoints are equal.
 void expect_same_weights(const std::filesystem::path& x, const std::filesystem::path& y) {
   auto a = models::load_checkpoint(x);

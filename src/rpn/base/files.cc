@@ -12,6 +12,8 @@
 
 #include <fmt/format.h>
 
+#include "rpn/base/write_error.h"
+
 namespace rpn {
 
 namespace fs = std::filesystem;
@@ -154,7 +156,7 @@ Status write_file_atomic(const std::filesystem::path& path, std::string_view con
   std::fclose(f);
   if (!written || !flushed) {
     std::filesystem::remove(temp, ec);
-    return Error{fmt::format("cannot write '{}': disk full or I/O error", path.string())};
+    return write_failure(fmt::format("'{}'", path.string()));
   }
   return commit_atomic(temp, path);
 }

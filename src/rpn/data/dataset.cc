@@ -14,6 +14,7 @@
 #include "rpn/base/check.h"
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
+#include "rpn/base/write_error.h"
 
 namespace rpn::data {
 
@@ -329,6 +330,13 @@ namespace {
 // HDF5 keeps an error stack per thread; automatic printing is switched off on every entry.
 void quiet_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
+// No HDF5 cleanup at process exit, registered before the library's first use (this TU holds
+// every HDF5 call): after a failed H5Fclose (a full disk) HDF5 keeps the file's id with a
+// half-closed file, and its exit-time cleanup closes that id again and crashes (SIGSEGV in
+// H5F__close_cb). Our handles are each closed once by their owner, so the cleanup has nothing
+// left to do (docs/decisions.md RL-6).
+[[maybe_unused]] const bool kNoHdf5AtExit = H5dont_atexit() >= 0;
+
 // An owned HDF5 id, closed with the function matching its kind.
 class Handle {
  public:
@@ -503,7 +511,7 @@ struct Column {
     Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
                   H5Sclose);
     if (H5Dwrite(ds.get(), mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, data) < 0) {
-      return Error{fmt::format("cannot write dataset '{}' (disk full?)", name)};
+      return write_failure(fmt::format("dataset '{}'", name));
     }
     cursor += rows;
     return ok_status();
@@ -782,7 +790,8 @@ struct DatasetWriter::Impl {
     }
     for (Column* c : all_columns()) c->ds.reset();
     for (auto& g : groups) g.reset();
-    if (H5Fclose(file.release()) < 0) return Error{"cannot finish writing (disk full?)"};
+    // Closed exactly once whatever the outcome (the id is released before the call).
+    if (H5Fclose(file.release()) < 0) return write_failure("the file's metadata");
     RPN_RETURN_IF_ERROR(commit_atomic(tmp, path));
     finished = true;
     return ok_status();

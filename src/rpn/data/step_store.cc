@@ -16,6 +16,7 @@
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
 #include "rpn/base/progress.h"
+#include "rpn/base/write_error.h"
 
 namespace rpn::data {
 
@@ -156,8 +157,7 @@ struct StoreBuilder {
       return ok_status();
     }
     if (!pwrite_all(fd, data, n, kHeaderBytes + off)) {
-      return Error{fmt::format("cannot write the cache file (disk full?): {}",
-                               std::strerror(errno))};
+      return write_failure(fmt::format("the cache file ({})", std::strerror(errno)));
     }
     return ok_status();
   }
@@ -477,7 +477,7 @@ Result<std::shared_ptr<const StepStore>> StepStore::open(const fs::path& path,
       h.blob_bytes += s->crop_index_.size() * 4;
       if (!pwrite_all(wfd, s->crop_index_.data(), s->crop_index_.size() * 4, idx_at) ||
           !pwrite_all(wfd, &h, sizeof(h), 0) || ::fsync(wfd) != 0) {
-        st = Error{fmt::format("{}: cannot write the cache file (disk full?)", tmp.string())};
+        st = write_failure(fmt::format("the cache file {}", tmp.string()));
       }
     }
     ::close(wfd);
