@@ -54,6 +54,7 @@ int cmd_eval(const Context& ctx) {
   options.workers = static_cast<int>(*workers);
   options.max_planner_calls = static_cast<int>(*calls);
   options.progress = flags->has("progress");
+  if (auto st = options.validate(); !st.ok()) return report_error("eval", st.error());
 
   std::filesystem::path out;
   if (flags->has("out")) {

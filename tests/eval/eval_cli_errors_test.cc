@@ -26,6 +26,9 @@ TEST(EvalCli, BadInputIsOneLineExitTwo) {
       {"eval", "--planner", "oracle", "--task", "doorkey-d2", "--serialization", "greedy"},
       {"plan", "--planner", "oracle", "--task", "nowhere"},
       {"plan", "--planner", "oracle", "--task", "doorkey-d2", "--seed", "-1"},
+      // More episodes than the aggregation may hold (docs/decisions.md RL-4).
+      {"eval", "--planner", "oracle", "--task", "doorkey-d2", "--trials", "10000000", "--seeds",
+       "1000"},
   };
   for (const auto& args : cases) {
     auto r = run_rpn(args, dir);

@@ -78,6 +78,11 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
            {"train", "--data", data, "--out", (dir / "e").string()},
            {"train", "--data", data, "--val", val, "--out", (dir / "f").string(), "--bogus"},
            {"train", "--data", data, "--val", val, "--out", run, "--resume", "--lr", "0.01"},
+           // Sizes that would reach the allocator (docs/decisions.md RL-4).
+           {"train", "--data", data, "--val", val, "--out", (dir / "h").string(), "--hidden",
+            "2000000000"},
+           {"train", "--data", data, "--val", val, "--out", (dir / "i").string(), "--hidden",
+            "64,64,64,64,64,64,64,64,64,64,64,64,64,64,64,64,64"},
        }) {
     r = run_rpn(args, dir);
     EXPECT_EQ(r.exit_code, 2) << args[2] << ": " << r.err;

@@ -17,10 +17,19 @@
 
 namespace rpn::eval {
 
+// Episodes per evaluation (trials x seeds), docs/decisions.md RL-4: the paper's 1000 x 5 and far
+// more, while the per-episode records stay within a few GiB.
+constexpr int64_t kMaxEpisodes = 10'000'000;
+
 Status EvalOptions::validate() const {
   if (trials < 1 || trials > 10'000'000)
     return Error{fmt::format("trials {} not in [1, 10^7]", trials)};
   if (seeds < 1 || seeds > 1000) return Error{fmt::format("seeds {} not in [1, 1000]", seeds)};
+  // Every episode's result is kept for aggregation: bound the total before allocating it.
+  if (int64_t{trials} * seeds > kMaxEpisodes) {
+    return Error{fmt::format("trials x seeds = {} episodes exceeds the limit {}",
+                             int64_t{trials} * seeds, kMaxEpisodes)};
+  }
   if (workers < 1 || workers > 256)
     return Error{fmt::format("workers {} not in [1, 256]", workers)};
   if (max_planner_calls < 0)

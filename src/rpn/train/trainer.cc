@@ -200,8 +200,11 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
   auto config = models::default_model_config(options.kind, inputs.domain, inputs.task,
                                              inputs.num_objects, inputs.num_entities,
                                              inputs.num_predicates, train_set->observation_shape());
-  if (!options.hidden.empty()) config.hidden = options.hidden;
   if (auto st = config.validate(); !st.ok()) return Error{"training data: " + st.error().message};
+  if (!options.hidden.empty()) {
+    config.hidden = options.hidden;
+    if (auto st = config.validate(); !st.ok()) return Error{"--hidden: " + st.error().message};
+  }
 
   // The run directory: fresh, cleared of an earlier run's files (--force) or resumed (--resume).
   const fs::path& dir = options.out;
