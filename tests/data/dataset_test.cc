@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 
 #include "data/image_dataset.h"
 #include "data/toy_env.h"
@@ -237,6 +238,40 @@ TEST(Dataset, BadFiles) {
   ASSERT_TRUE(write_dataset(tmp / "v99.h5", v).ok());
   expect_error(tmp / "v99.h5", "format version 99");
   EXPECT_FALSE(read_dataset_info(tmp / "v99.h5").ok());
+}
+
+// Values outside their ranges (edited files, a writer bug) are refused on read with one line
+// naming the array: a goal atom entity >= E, a goal value, mask, focus or reachable flag above 1,
+// a satisfied label or dependency flag outside 0/1, a symbolic value above 1.
+TEST(Dataset, OutOfRangeValuesAreRefused) {
+  rpn::testing::TempDir tmp;
+  int n = 0;
+  auto expect_refused = [&](const std::function<void(Dataset&)>& edit, const std::string& needle) {
+    Dataset d = toy_dataset(3);
+    edit(d);
+    const auto p = tmp / fmt::format("bad{}.h5", n++);
+    ASSERT_TRUE(write_dataset(p, d).ok());
+    auto r = read_dataset(p);
+    ASSERT_FALSE(r.ok()) << needle;
+    EXPECT_NE(r.error().message.find(needle), std::string::npos) << r.error().message;
+    EXPECT_EQ(r.error().message.find('\n'), std::string::npos) << r.error().message;
+  };
+  expect_refused([](Dataset& d) { d.goal_atoms[0] = 9999; }, "goal atom 0 (9999");
+  expect_refused([](Dataset& d) { d.goal_atoms[1] = -1; }, "goal atom 0");
+  expect_refused([](Dataset& d) { d.goal_atoms[2] = 5; }, "goal atom 0");
+  expect_refused([](Dataset& d) { d.goal[3] = 7; }, "goal row 0 holds the value 7");
+  expect_refused([](Dataset& d) { d.goal_mask.back() = 2; }, "goal_mask row");
+  expect_refused([](Dataset& d) { d.focus[0] = 9; }, "focus row 0");
+  expect_refused([](Dataset& d) { d.reachable[0] = 3; }, "levels/reachable row 0");
+  expect_refused([](Dataset& d) { d.symbolic[1] = 4; }, "symbolic row 0");
+  expect_refused([](Dataset& d) { d.satisfied[d.info.satisfied_width() - 1] = 5; },
+                 "satisfied row");
+  ASSERT_FALSE(toy_dataset(3).dependency.empty());
+  expect_refused([](Dataset& d) { d.dependency[d.info.dependency_width() - 1] = -2; },
+                 "dependency row");
+  // The unedited file reads.
+  ASSERT_TRUE(write_dataset(tmp / "good.h5", toy_dataset(3)).ok());
+  EXPECT_TRUE(read_dataset(tmp / "good.h5").ok());
 }
 
 TEST(Dataset, ReadableByH5py) {

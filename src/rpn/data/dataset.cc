@@ -8,6 +8,7 @@
 #include <functional>
 #include <cstring>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 #include <utility>
 
@@ -1113,8 +1114,11 @@ struct DatasetReader::Impl {
     return ok_status();
   }
 
+  // Rows [first, first + count) of a bulk array; with `max_value`, every value must be at most
+  // that (0/1 flags).
   template <typename T>
-  Status rows(Bulk& b, const char* name, int64_t first, int64_t count, std::vector<T>* out) {
+  Status rows(Bulk& b, const char* name, int64_t first, int64_t count, std::vector<T>* out,
+              std::optional<T> max_value = std::nullopt) {
     RPN_CHECK(first >= 0 && count >= 0 && static_cast<hsize_t>(first + count) <= b.dims[0],
               "rows [{}, +{}) of '{}' ({} rows)", first, count, name, b.dims[0]);
     out->resize(static_cast<size_t>(static_cast<hsize_t>(count) * b.row_elems));
@@ -1128,6 +1132,14 @@ struct DatasetReader::Impl {
     if (H5Dread(b.ds.get(), H5Types<T>::mem(), mspace.get(), fspace.get(), H5P_DEFAULT,
                 out->data()) < 0) {
       return r->error(fmt::format("cannot read dataset '{}' (corrupt or truncated file)", name));
+    }
+    if (max_value.has_value()) {
+      const auto bad = std::find_if(out->begin(), out->end(), [&](T v) { return v > *max_value; });
+      if (bad != out->end()) {
+        const int64_t at = first + (bad - out->begin()) / static_cast<int64_t>(b.row_elems);
+        return r->error(fmt::format("{} row {} holds the value {} (at most {} allowed)", name, at,
+                                    +*bad, +*max_value));
+      }
     }
     return ok_status();
   }
@@ -1158,6 +1170,16 @@ struct DatasetReader::Impl {
     RPN_RETURN_IF_ERROR(r->vector<int64_t>(e, "goal_offset", NE + 1, &d->goal_offset));
     RPN_RETURN_IF_ERROR(r->array<int32_t>(e, "goal_atoms", 2, &dims, &d->goal_atoms));
     if (dims[1] != 3) return r->error("goal_atoms is not (G x 3)");
+    for (size_t k = 0; k < d->goal_atoms.size(); k += 3) {
+      const int32_t* a = &d->goal_atoms[k];
+      if (a[0] < 0 || a[0] >= d->info.num_entities || a[1] < 0 || a[1] >= d->info.num_predicates ||
+          a[2] < 0 || a[2] > 1) {
+        return r->error(fmt::format("goal atom {} ({}, {}, {}) is out of range (entity < E = {}, "
+                                    "predicate < P = {}, value 0 or 1)",
+                                    k / 3, a[0], a[1], a[2], d->info.num_entities,
+                                    d->info.num_predicates));
+      }
+    }
     RPN_RETURN_IF_ERROR(check_offsets(*r, "episodes/step_offset", d->episode_offset, num_steps));
     RPN_RETURN_IF_ERROR(
         check_offsets(*r, "episodes/goal_offset", d->goal_offset, static_cast<int64_t>(dims[0])));
@@ -1230,6 +1252,12 @@ struct DatasetReader::Impl {
     const hid_t l = groups[2].get();
     RPN_RETURN_IF_ERROR(r->array<uint8_t>(l, "reachable", 1, &dims, &d->reachable));
     const hsize_t TL = dims[0];
+    for (size_t k = 0; k < d->reachable.size(); ++k) {
+      if (d->reachable[k] > 1) {
+        return r->error(fmt::format("levels/reachable row {} holds the value {} (0 or 1)", k,
+                                    +d->reachable[k]));
+      }
+    }
     for (auto [name, b] :
          {std::pair{"goal", &goal}, std::pair{"goal_mask", &goal_mask}, std::pair{"focus", &focus}}) {
       RPN_RETURN_IF_ERROR(open_bulk<uint8_t>(l, name, 3, b));
@@ -1267,8 +1295,9 @@ struct DatasetReader::Impl {
     return ok_status();
   }
 
-  // Label rows [first, first + count) of width w (satisfied: 2 entity columns checked from 1,
-  // dependency: 3) against their steps' level counts and E.
+  // Label rows [first, first + count) of width w (satisfied: 1 entity column from 1, dependency:
+  // 2) against their steps' level counts and E; every later column (values, masks, the label) is
+  // 0 or 1.
   Status check_rows(const char* what, const std::vector<int64_t>& offset, int64_t first,
                     const std::vector<int32_t>& rows, size_t w, int entity_columns) const {
     const int64_t count = static_cast<int64_t>(rows.size() / w);
@@ -1283,6 +1312,9 @@ struct DatasetReader::Impl {
       const int32_t* x = rows.data() + u(k) * w;
       bool bad = x[0] < 0 || x[0] >= t.num_levels(i);
       for (int c = 1; c <= entity_columns; ++c) bad |= x[c] < 0 || x[c] >= E;
+      for (size_t c = static_cast<size_t>(entity_columns) + 1; c < w; ++c) {
+        bad |= x[c] < 0 || x[c] > 1;
+      }
       if (bad) {
         return r->error(fmt::format("{} row {} of step {} is out of range", what,
                                     row - offset[u(i)], i));
@@ -1345,7 +1377,7 @@ Status DatasetReader::read_crop_index(int64_t first, int64_t count, std::vector<
 
 Status DatasetReader::read_symbolic(int64_t first, int64_t count, std::vector<uint8_t>* out) {
   quiet_hdf5();
-  return impl_->rows(impl_->symbolic, "symbolic", first, count, out);
+  return impl_->rows(impl_->symbolic, "symbolic", first, count, out, std::optional<uint8_t>(1));
 }
 
 Status DatasetReader::read_crops(int64_t first, int64_t count, std::vector<uint8_t>* out) {
@@ -1356,12 +1388,14 @@ Status DatasetReader::read_crops(int64_t first, int64_t count, std::vector<uint8
 
 Status DatasetReader::read_levels(LevelArray which, int64_t first, int64_t count,
                                   std::vector<uint8_t>* out) {
+  constexpr std::optional<uint8_t> kMaxFlag = 1;
   quiet_hdf5();
   Impl& m = *impl_;
   switch (which) {
-    case LevelArray::kGoal: return m.rows(m.goal, "goal", first, count, out);
-    case LevelArray::kGoalMask: return m.rows(m.goal_mask, "goal_mask", first, count, out);
-    case LevelArray::kFocus: return m.rows(m.focus, "focus", first, count, out);
+    // Atom values, masks and focus cells are 0 or 1 (the class of a cell is derived from them).
+    case LevelArray::kGoal: return m.rows(m.goal, "goal", first, count, out, kMaxFlag);
+    case LevelArray::kGoalMask: return m.rows(m.goal_mask, "goal_mask", first, count, out, kMaxFlag);
+    case LevelArray::kFocus: return m.rows(m.focus, "focus", first, count, out, kMaxFlag);
   }
   return ok_status();
 }
