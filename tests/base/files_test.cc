@@ -35,6 +35,17 @@ TEST(Files, ReadMissingFileIsAnError) {
   EXPECT_NE(text.error().message.find("/nonexistent/rpn/file"), std::string::npos);
 }
 
+TEST(Files, ReadingADirectoryOrDeviceIsAnError) {
+  testing::TempDir dir;
+  auto d = read_file(dir.path());
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("is a directory"), std::string::npos) << d.error().message;
+  ASSERT_EQ(mkfifo((dir / "fifo").c_str(), 0600), 0);
+  auto f = read_file(dir / "fifo");  // would block forever if opened
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.error().message.find("a FIFO"), std::string::npos) << f.error().message;
+}
+
 TEST(Files, UnwritableDirectoryIsAnError) {
   auto st = write_file_atomic("/proc/rpn-cannot-write/x", "x");
   EXPECT_FALSE(st.ok());

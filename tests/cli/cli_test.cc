@@ -55,6 +55,10 @@ TEST(Cli, BadGoalInputGivesOneLineAndExitTwo) {
     EXPECT_TRUE(is_one_line(r.err)) << args.back() << ": " << r.err;
     EXPECT_EQ(r.err.rfind("rpn goal: ", 0), 0u) << r.err;
   }
+  // A directory as the domain file is named as such (it read as empty, "invalid JSON").
+  auto r = run_rpn({"goal", "--domain-file", dir.path().string(), "Open(door_red)"}, dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
 }
 
 TEST(Cli, EveryCommandHasHelp) {

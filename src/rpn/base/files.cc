@@ -162,10 +162,15 @@ Status write_file_atomic(const std::filesystem::path& path, std::string_view con
 }
 
 Result<std::string> read_file(const std::filesystem::path& path) {
+  std::string kind;
+  if (exists_not_regular(path, &kind)) {
+    return Error{fmt::format("cannot read '{}': it is {}, not a regular file", path.string(), kind)};
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{fmt::format("cannot open '{}'", path.string())};
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) return Error{fmt::format("cannot read '{}'", path.string())};
   return ss.str();
 }
 
