@@ -1,6 +1,7 @@
 // `rpn eval` / `rpn plan` on bad input: a one-line error and exit code 2 (docs/cli.md).
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <fstream>
 
@@ -25,6 +26,9 @@ TEST(EvalCli, BadInputIsOneLineExitTwo) {
       {"eval", "--planner", "oracle", "--task", "doorkey-d2", "--serialization", "greedy"},
       {"plan", "--planner", "oracle", "--task", "nowhere"},
       {"plan", "--planner", "oracle", "--task", "doorkey-d2", "--seed", "-1"},
+      // More episodes than the aggregation may hold (docs/decisions.md RL-4).
+      {"eval", "--planner", "oracle", "--task", "doorkey-d2", "--trials", "10000000", "--seeds",
+       "1000"},
   };
   for (const auto& args : cases) {
     auto r = run_rpn(args, dir);
@@ -33,6 +37,20 @@ TEST(EvalCli, BadInputIsOneLineExitTwo) {
     EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.err;
     EXPECT_TRUE(is_one_line(r.err)) << cmd << "\n" << r.err;
   }
+}
+
+// --out on a FIFO (a device node alike) is refused with one line, also with --force, and the
+// FIFO stays.
+TEST(EvalCli, OutThatIsNotARegularFileIsNeverReplaced) {
+  TempDir dir;
+  const auto fifo = dir / "fifo.json";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  auto r = run_rpn({"eval", "--planner", "oracle", "--task", "doorkey-d2", "--trials", "2",
+                    "--seeds", "1", "--out", fifo.string(), "--force"},
+                   dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_TRUE(std::filesystem::is_fifo(fifo));
 }
 
 }  // namespace

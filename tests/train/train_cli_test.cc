@@ -3,10 +3,13 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <tuple>
@@ -75,6 +78,11 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
            {"train", "--data", data, "--out", (dir / "e").string()},
            {"train", "--data", data, "--val", val, "--out", (dir / "f").string(), "--bogus"},
            {"train", "--data", data, "--val", val, "--out", run, "--resume", "--lr", "0.01"},
+           // Sizes that would reach the allocator (docs/decisions.md RL-4).
+           {"train", "--data", data, "--val", val, "--out", (dir / "h").string(), "--hidden",
+            "2000000000"},
+           {"train", "--data", data, "--val", val, "--out", (dir / "i").string(), "--hidden",
+            "64,64,64,64,64,64,64,64,64,64,64,64,64,64,64,64,64"},
        }) {
     r = run_rpn(args, dir);
     EXPECT_EQ(r.exit_code, 2) << args[2] << ": " << r.err;
@@ -90,6 +98,115 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
       dir);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(is_one_line(r.err)) << r.err;
+}
+
+// --force only ever removes what a previous run wrote: a run directory holding the --data file or
+// any other foreign file is refused with one line (exit 2) and left as it was; a directory of an
+// earlier run is cleared and retrained; --out on a FIFO is refused and the FIFO stays.
+TEST(TrainCli, ForceNeverRemovesInputsOrForeignFiles) {
+  TempDir dir;
+  const auto [data, val] = generate_data(dir, 20);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  namespace fs = std::filesystem;
+  const auto run = dir / "run";
+  fs::create_directories(run);
+  const auto inside = run / "train.h5";
+  fs::copy_file(data, inside);
+  std::ofstream(run / "notes.txt") << "mine";
+  auto train = [&](const std::string& data_path, const fs::path& out) {
+    return run_rpn({"train", "--data", data_path, "--val", val, "--out", out.string(), "--epochs",
+                    "1", "--force", "--quiet"},
+                   dir);
+  };
+  auto r = train(inside.string(), run);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_NE(r.err.find("rpn did not write"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(inside));
+  EXPECT_EQ(slurp(run / "notes.txt"), "mine");
+
+  // An earlier run's directory (with a stale temporary of a killed writer) is replaced.
+  const auto old = dir / "old";
+  ASSERT_EQ(train(data, old).exit_code, 0);
+  std::ofstream(old / ".epoch_7.pt.tmp.4000000") << "partial";
+  std::ofstream(old / "epoch_9.pt") << "stale";
+  r = train(data, old);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(old / "epoch_1.pt"));
+  EXPECT_FALSE(fs::exists(old / "epoch_9.pt"));
+  EXPECT_FALSE(fs::exists(old / ".epoch_7.pt.tmp.4000000"));
+
+  // Not a directory: refused, never replaced.
+  const auto fifo = dir / "fifo";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  r = train(data, fifo);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_TRUE(fs::is_fifo(fifo));
+}
+
+// A corrupted checkpoint (bit flips or a zeroed 4 kB block in the middle of the weights) is refused
+// by `rpn eval` with one line and exit 2; a corrupted epoch checkpoint stops --resume alike.
+TEST(TrainCli, CorruptCheckpointIsOneLineExitTwo) {
+  TempDir dir;
+  const auto [data, val] = generate_data(dir, 20);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const auto run = dir / "run";
+  ASSERT_EQ(run_rpn({"train", "--data", data, "--val", val, "--out", run.string(), "--epochs", "2",
+                     "--stop-after", "1", "--quiet"},
+                    dir)
+                .exit_code,
+            0);
+  const std::string good = slurp(run / "best.pt");
+  ASSERT_GT(good.size(), 3 * 4096u);
+  auto eval = [&](const std::string& bytes) {
+    std::ofstream(dir / "bad.pt", std::ios::binary) << bytes;
+    return run_rpn({"eval", "--task", "doorkey-d2", "--model", (dir / "bad.pt").string(),
+                    "--trials", "1", "--seeds", "1"},
+                   dir);
+  };
+  std::string zeroed = good, flipped = good;
+  const size_t mid = good.size() / 2 / 4096 * 4096;
+  std::fill(zeroed.begin() + static_cast<long>(mid), zeroed.begin() + static_cast<long>(mid + 4096),
+            '\0');
+  flipped[mid + 123] = static_cast<char>(flipped[mid + 123] ^ 0x10);
+  for (const std::string* bytes : {&zeroed, &flipped}) {
+    auto r = eval(*bytes);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("corrupt"), std::string::npos) << r.err;
+  }
+  // The same corruption of the resume checkpoint stops --resume with one line.
+  {
+    std::string e = slurp(run / "epoch_1.pt");
+    e[e.size() / 2] = static_cast<char>(e[e.size() / 2] ^ 0x01);
+    std::ofstream(run / "epoch_1.pt", std::ios::binary) << e;
+  }
+  auto r = run_rpn({"train", "--data", data, "--val", val, "--out", run.string(), "--epochs", "2",
+                    "--resume", "--quiet"},
+                   dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+}
+
+// A full disk while writing checkpoints: one line, exit 1 (the exit code of every command's write
+// failures, docs/cli.md), and no temporary left in the run directory.
+TEST(TrainCli, DiskFullIsOneLineExitOne) {
+  TempDir dir;
+  SmallTmpfs disk(dir, "disk", 1 << 20);
+  if (!disk.ok()) GTEST_SKIP() << disk.why();
+  const auto [data, val] = generate_data(dir, 20);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  disk.fill(8192);
+  auto r = run_rpn({"train", "--data", data, "--val", val, "--out", (disk / "run").string(),
+                    "--epochs", "1", "--quiet"},
+                   dir);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_NE(r.err.find("disk full"), std::string::npos) << r.err;
+  for (const auto& e : std::filesystem::directory_iterator(disk / "run")) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  }
 }
 
 // The parameters of two checkpoints are equal.

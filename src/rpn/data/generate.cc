@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,8 @@
 #include <thread>
 #include <vector>
 
+#include "rpn/base/files.h"
+#include "rpn/base/hash.h"
 #include "rpn/base/progress.h"
 #include "rpn/base/provenance.h"
 #include "rpn/base/rng.h"
@@ -80,21 +83,53 @@ DatasetInfo task_info(envs::Env& env, const GenerateOptions& o) {
   return info;
 }
 
-// A finished shard of an earlier run is reused when its attributes match this run exactly.
+constexpr std::string_view kChecksumSuffix = ".sha256";
+
+// The files generate writes into "<out>.parts": shard-NNNNN.h5 and its shard-NNNNN.h5.sha256.
+bool is_part_file(std::string_view name) {
+  constexpr std::string_view kPrefix = "shard-", kSuffix = ".h5";
+  if (name.ends_with(kChecksumSuffix)) name.remove_suffix(kChecksumSuffix.size());
+  if (name.size() < kPrefix.size() + 5 + kSuffix.size() || !name.starts_with(kPrefix) ||
+      !name.ends_with(kSuffix)) {
+    return false;
+  }
+  const auto digits = name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+  return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// The SHA-256 of a finished shard's bytes, recorded beside it once the shard is in place
+// (docs/decisions.md RL-5).
+fs::path checksum_of(const fs::path& shard) {
+  return fs::path(shard.string() + std::string(kChecksumSuffix));
+}
+
+// A finished shard of an earlier run is reused when its bytes have the checksum recorded when it
+// was finished and its attributes match this run exactly; anything else is regenerated.
 bool reusable(const Shard& s, const DatasetInfo& want) {
   std::error_code ec;
   if (!fs::is_regular_file(s.path, ec)) return false;
+  auto recorded = read_file(checksum_of(s.path));
+  auto actual = sha256_file(s.path);
+  if (!recorded.ok() || !actual.ok() || *recorded != *actual + "\n") return false;
   auto info = read_dataset_info(s.path);
   if (!info.ok()) return false;
   DatasetInfo w = want;
   w.generator_config = s.config;
-  return *info == w;
+  return *info == w && read_dataset_sizes(s.path).ok();
+}
+
+// Removes a shard and its checksum, so that the next run regenerates it.
+void discard_shard(const fs::path& shard) {
+  std::error_code ec;
+  fs::remove(checksum_of(shard), ec);
+  fs::remove(shard, ec);
 }
 
 // `d` is the worker's buffer, reused across shards (keeps its capacity).
 Status generate_shard(envs::Env& env, const GenerateOptions& o, const DatasetInfo& base,
                       const Shard& s, const std::atomic<bool>& stop, Progress& progress,
                       Dataset& d) {
+  discard_shard(s.path);  // an earlier, unverifiable version
   d.clear();
   d.info = base;
   d.info.generator_config = s.config;
@@ -107,7 +142,11 @@ Status generate_shard(envs::Env& env, const GenerateOptions& o, const DatasetInf
     d.append(*ep);
     progress.advance();
   }
-  return write_dataset(s.path, d, WriteOptions{.compress = false});
+  RPN_RETURN_IF_ERROR(write_dataset(s.path, d, WriteOptions{.compress = false}));
+  // The shard is finished once its checksum is recorded.
+  auto sha = sha256_file(s.path);
+  if (!sha.ok()) return sha.error();
+  return write_file_atomic(checksum_of(s.path), *sha + "\n");
 }
 
 }  // namespace
@@ -121,14 +160,11 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
     return Error{fmt::format("unknown task '{}' (valid: {})", o.task, registry.names())};
   }
   std::error_code ec;
-  if (fs::is_directory(o.out, ec)) return Error{fmt::format("{} is a directory", o.out.string())};
-  if (fs::exists(o.out, ec) && !o.force) {
-    return Error{fmt::format("{} exists (use --force to overwrite)", o.out.string())};
-  }
+  RPN_RETURN_IF_ERROR(check_output_file(o.out, o.force));
 
   // The parts directory next to the output; creating it checks that the location is writable.
   const fs::path parts = fs::path(o.out.string() + ".parts");
-  if (o.force) fs::remove_all(parts, ec);
+  if (o.force) RPN_RETURN_IF_ERROR(clear_owned_directory(parts, is_part_file, "parts directory"));
   fs::create_directories(parts, ec);
   if (ec || !fs::is_directory(parts)) {
     return Error{
@@ -143,10 +179,8 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
   }
   // Temporaries of an interrupted run (shard files are written to a sibling, then renamed).
   for (const auto& entry : fs::directory_iterator(parts, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("shard-", 0) != 0 || entry.path().extension() != ".h5") {
-      fs::remove(entry.path(), ec);
-    }
+    const auto temp = parse_temp_name(entry.path().filename().string());
+    if (temp && is_part_file(temp->target)) remove_stale_temps(parts / temp->target);
   }
 
   auto first_env = registry.make(o.task);
@@ -222,10 +256,15 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
   progress.finish();
 
   // Merge in shard order, one shard in memory at a time, into a file sized up front.
+  // A shard that fails to read here is removed, so that a rerun regenerates it.
+  auto unreadable = [](const Shard& s, const Error& e) {
+    discard_shard(s.path);
+    return Error{fmt::format("{} (removed: a rerun regenerates it)", e.message)};
+  };
   DatasetSizes total;
   for (const Shard& s : shards) {
     auto z = read_dataset_sizes(s.path);
-    if (!z.ok()) return z.error();
+    if (!z.ok()) return unreadable(s, z.error());
     total += *z;
   }
   DatasetInfo info = base;
@@ -233,7 +272,7 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
   std::unique_ptr<DatasetWriter> writer;
   Dataset d;  // one shard at a time, capacity reused
   for (const Shard& s : shards) {
-    RPN_RETURN_IF_ERROR(read_dataset_into(s.path, &d));
+    if (auto st = read_dataset_into(s.path, &d); !st.ok()) return unreadable(s, st.error());
     if (!writer) {
       auto w = DatasetWriter::create(o.out, info, total, d.extra_specs());
       if (!w.ok()) return w.error();
@@ -243,7 +282,9 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
     for (int32_t r : d.episode_rejected) stats.rejected += r;
   }
   RPN_RETURN_IF_ERROR(writer->finish());
-  fs::remove_all(parts, ec);
+  // The shards are merged: remove them (a file that is not ours stays, and with it the directory).
+  (void)clear_owned_directory(parts, is_part_file, "parts directory");
+  fs::remove(parts, ec);
 
   stats.demos = total.episodes;
   stats.steps = total.steps;
