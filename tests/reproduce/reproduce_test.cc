@@ -8,6 +8,8 @@
 
 #include <filesystem>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "cli/cli_util.h"
 #include "rpn/base/files.h"
@@ -42,12 +44,13 @@ struct PipelineRun {
 };
 
 PipelineRun run_pipeline(const envs::TaskRegistry& registry, const fs::path& out,
-                         ReproduceScale scale, int stop_after = 0, bool expect_ok = true) {
+                         ReproduceScale scale, int stop_after = 0, bool expect_ok = true,
+                         int workers = 2) {
   PipelineRun r;
   ReproduceOptions o;
   o.out = out;
   o.scale = scale;
-  o.workers = 2;
+  o.workers = workers;
   o.quiet = true;
   o.paper = rpn::testing::source_dir() / "configs/paper/grid.json";
   o.command_line = "reproduce_test";
@@ -192,11 +195,17 @@ TEST(ReproduceGrid, InterruptedTrainingResumesToTheSameWeights) {
   EXPECT_FALSE(fs::exists(StageCache::pending_of(run)));
   EXPECT_EQ(resumed.reused_by_name()["data doorkey-train"], true);
 
-  // Uninterrupted, elsewhere: the same checkpoint bytes (weights, optimizer state, metadata).
+  // Uninterrupted, elsewhere, one stage at a time (workers 1; the runs above trained two at
+  // once): the same checkpoint bytes (weights, optimizer state, metadata) for every model.
   const fs::path ref = dir / "uninterrupted";
-  PipelineRun reference = run_pipeline(registry, ref, two);
-  for (const char* f :
-       {"runs/doorkey-e2e/epoch_2.pt", "runs/doorkey-e2e/best.pt", "runs/roomgoal-rpn/best.pt"}) {
+  PipelineRun reference = run_pipeline(registry, ref, two, 0, true, /*workers=*/1);
+  std::vector<std::string> files = {"runs/doorkey-e2e/epoch_2.pt"};
+  for (const char* d : {"doorkey", "roomgoal"}) {
+    for (const char* p : {"e2e", "rp-only", "ss-only", "rpn"}) {
+      files.push_back(std::string("runs/") + d + "-" + p + "/best.pt");
+    }
+  }
+  for (const auto& f : files) {
     auto a = sha256_file(out / f), b = sha256_file(ref / f);
     ASSERT_TRUE(a.ok() && b.ok()) << f;
     EXPECT_EQ(*a, *b) << f;

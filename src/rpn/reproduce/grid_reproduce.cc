@@ -129,6 +129,7 @@ Status Pipeline::data_stages() {
 }
 
 Status Pipeline::train_stages() {
+  std::vector<TrainStage> stages;
   for (const auto& d : kDomains) {
     for (const auto& p : learned_planners()) {
       TrainStage s;
@@ -138,11 +139,12 @@ Status Pipeline::train_stages() {
       s.domain = d.name;
       s.train = data_info_.at(fmt::format("{}-train", d.name));
       s.val = data_info_.at(fmt::format("{}-val", d.name));
-      auto r = run_train_stage(cache_, o_, train_data_, s);
-      if (!r.ok()) return r.error();
-      model_info_[s.dir] = *r;
+      stages.push_back(std::move(s));
     }
   }
+  auto r = run_train_stages(cache_, o_, train_data_, stages);
+  if (!r.ok()) return r.error();
+  model_info_ = std::move(*r);
   train_data_.clear();  // free the episodes before evaluating
   return ok_status();
 }

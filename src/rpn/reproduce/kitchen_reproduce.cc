@@ -130,7 +130,10 @@ Status KitchenPipeline::data_stages() {
 }
 
 Status KitchenPipeline::train_stages() {
-  for (const auto& p : learned_planners()) {
+  // Slowest first (RPN, then RP-only; measured in docs/results.md): with parallel stages the
+  // longest ones start together and the quick E2E fills the end.
+  std::vector<TrainStage> stages;
+  for (const std::string p : {"rpn", "rp-only", "ss-only", "e2e"}) {
     TrainStage s;
     s.name = fmt::format("train kitchen {}", p);
     s.dir = fmt::format("kitchen-{}", p);
@@ -138,10 +141,11 @@ Status KitchenPipeline::train_stages() {
     s.domain = "kitchen";
     s.train = data_info_.at("kitchen-train");
     s.val = data_info_.at("kitchen-val");
-    auto r = run_train_stage(cache_, o_, train_data_, s);
-    if (!r.ok()) return r.error();
-    model_info_[s.dir] = *r;
+    stages.push_back(std::move(s));
   }
+  auto r = run_train_stages(cache_, o_, train_data_, stages);
+  if (!r.ok()) return r.error();
+  model_info_ = std::move(*r);
   train_data_.clear();  // free the episodes before evaluating
   return ok_status();
 }

@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
+#include <optional>
 #include <sstream>
+#include <thread>
 
 #include "rpn/base/files.h"
 #include "rpn/base/provenance.h"
@@ -80,6 +83,7 @@ Result<train::TrainInputs> TrainData::inputs(const fs::path& out, const json& tr
   const fs::path tp = out / train["path"].get<std::string>();
   const fs::path vp = out / val["path"].get<std::string>();
   const std::string key = tp.string() + " " + vp.string();
+  std::lock_guard<std::mutex> lock(mu_);
   if (auto it = opened_.find(key); it != opened_.end()) return it->second;
   auto in = train::open_train_inputs(tp, vp);
   if (!in.ok()) return in.error();
@@ -118,8 +122,9 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
   t.out = dir;
   t.epochs = o.scale.epochs;
   t.seed = o.seed;
-  t.workers = o.workers > 1 ? o.workers - 1 : 0;
+  t.workers = s.batch_workers >= 0 ? s.batch_workers : (o.workers > 1 ? o.workers - 1 : 0);
   t.quiet = o.quiet;
+  t.label = s.dir;
   t.stop_after = o.train_stop_after;
   // Results do not depend on workers/threads (trainer.h), so the config leaves them out.
   json config = t.to_json();
@@ -142,10 +147,10 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
       t.resume = true;
       report = train::train_model(t, *in);
       if (report.ok()) {
-        cache.log(
-            fmt::format("{}   resumed the interrupted run in {}", cache.tag(), cache.rel(dir)));
+        cache.log(fmt::format("        {}: resumed the interrupted run in {}", s.name,
+                              cache.rel(dir)));
       } else {
-        cache.log(fmt::format("{}   resume failed ({}); retraining", cache.tag(),
+        cache.log(fmt::format("        {}: resume failed ({}); retraining", s.name,
                               report.error().message));
       }
     }
@@ -168,6 +173,39 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
   (*info)["sha256"] = (*info)["outputs"][cache.rel(best)];
   (*info)["metrics"] = cache.rel(metrics);
   return info;
+}
+
+Result<std::map<std::string, json>> run_train_stages(StageCache& cache,
+                                                     const ReproduceOptions& o, TrainData& data,
+                                                     const std::vector<TrainStage>& stages) {
+  const int n = static_cast<int>(stages.size());
+  const int jobs = std::clamp(o.workers, 1, std::max(n, 1));
+  std::vector<std::optional<Result<json>>> results(stages.size());
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  auto job = [&]() {
+    for (int i = next++; i < n; i = next++) {
+      if (failed) return;  // an earlier stage failed: start nothing new
+      TrainStage s = stages[static_cast<size_t>(i)];
+      if (jobs > 1) s.batch_workers = 0;  // each job is one thread: batches on it
+      results[static_cast<size_t>(i)] = run_train_stage(cache, o, data, s);
+      if (!results[static_cast<size_t>(i)]->ok()) failed = true;
+    }
+  };
+  if (jobs == 1) {
+    job();
+  } else {
+    std::vector<std::thread> threads;
+    for (int j = 0; j < jobs; ++j) threads.emplace_back(job);
+    for (auto& t : threads) t.join();
+  }
+  std::map<std::string, json> infos;
+  for (size_t i = 0; i < stages.size(); ++i) {
+    if (!results[i]) continue;  // not started after a failure
+    if (!results[i]->ok()) return results[i]->error();
+    infos[stages[i].dir] = **results[i];
+  }
+  return infos;
 }
 
 Result<std::map<std::string, std::vector<json>>> read_metrics(

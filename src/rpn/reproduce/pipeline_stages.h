@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -41,6 +42,7 @@ Result<nlohmann::json> run_data_stage(StageCache& cache, const envs::TaskRegistr
 
 // Training inputs opened once for the several models trained on them (streamed step stores,
 // train::open_train_inputs); the one place where dataset files become train::TrainInputs.
+// Thread-safe (parallel training stages share it; the step stores' reads are thread-safe).
 class TrainData {
  public:
   // `train` / `val`: data stage infos (path relative to `out`, sha256, task). Errors: the
@@ -48,9 +50,13 @@ class TrainData {
   // stage records.
   Result<train::TrainInputs> inputs(const std::filesystem::path& out, const nlohmann::json& train,
                                     const nlohmann::json& val);
-  void clear() { opened_.clear(); }
+  void clear() {
+    std::lock_guard<std::mutex> lock(mu_);
+    opened_.clear();
+  }
 
  private:
+  std::mutex mu_;
   std::map<std::string, train::TrainInputs> opened_;  // "<train path> <val path>" -> inputs
 };
 
@@ -60,6 +66,7 @@ struct TrainStage {
   std::string kind;           // "rpn", "ss-only", "rp-only", "e2e"
   std::string domain;         // recorded in the config
   nlohmann::json train, val;  // data stage infos
+  int batch_workers = -1;     // batch-building threads; -1: options.workers - 1
 };
 
 // Trains into runs/<dir> (best.pt, metrics.jsonl); an interrupted run of the same config resumes
@@ -67,6 +74,14 @@ struct TrainStage {
 // "metrics".
 Result<nlohmann::json> run_train_stage(StageCache& cache, const ReproduceOptions& options,
                                        TrainData& data, const TrainStage& stage);
+
+// Every stage, up to options.workers of them at once, each with one torch thread
+// (docs/decisions.md R-13): a model's weights do not depend on the threads, so the results are
+// those of the stages run one after another. Returns the infos by TrainStage::dir; on an error,
+// the running stages finish (their work is kept) and the first error in stage order is returned.
+Result<std::map<std::string, nlohmann::json>> run_train_stages(
+    StageCache& cache, const ReproduceOptions& options, TrainData& data,
+    const std::vector<TrainStage>& stages);
 
 // The metrics.jsonl lines of every trained model (train stage infos by key), by the same keys.
 Result<std::map<std::string, std::vector<nlohmann::json>>> read_metrics(

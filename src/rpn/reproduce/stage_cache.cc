@@ -31,6 +31,7 @@ std::optional<json> read_json(const fs::path& path) {
 }  // namespace
 
 void StageCache::log(const std::string& line) const {
+  std::lock_guard<std::mutex> lock(mu_);
   if (o_.log) {
     o_.log(line);
   } else {
@@ -39,7 +40,17 @@ void StageCache::log(const std::string& line) const {
   }
 }
 
-std::string StageCache::tag() const { return fmt::format("[{:2d}/{}]", index_, total_); }
+std::string StageCache::tag_of(int index) const { return fmt::format("[{:2d}/{}]", index, total_); }
+
+std::string StageCache::tag() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return tag_of(index_);
+}
+
+void StageCache::add_result(const StageResult& result) {
+  std::lock_guard<std::mutex> lock(mu_);
+  stages_.push_back(result);
+}
 
 std::string StageCache::rel(const fs::path& p) const {
   return fs::relative(p, o_.out).generic_string();
@@ -85,22 +96,27 @@ std::optional<json> StageCache::finished_record(const StageSpec& spec) const {
 }
 
 Result<json> StageCache::run(const StageSpec& spec, const std::function<Result<json>()>& work) {
-  ++index_;
+  int index = 0;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    index = ++index_;
+  }
+  const std::string tag = tag_of(index);
   Stopwatch clock;
   StageResult sr{spec.name, false, 0.0, spec.output};
   // Finished earlier with this config: reuse.
   if (auto rec = finished_record(spec)) {
     sr.reused = true;
     sr.seconds = clock.seconds();
-    stages_.push_back(sr);
-    log(fmt::format("{} {}: reused {} (recorded config matches)", tag(), spec.name,
+    add_result(sr);
+    log(fmt::format("{} {}: reused {} (recorded config matches)", tag, spec.name,
                     rel(spec.output)));
     json info = rec->value("info", json::object());
     info["outputs"] = rec->value("outputs", json::object());
     return info;
   }
   // Run it, hash its outputs, then write the record (and drop a pending marker).
-  log(fmt::format("{} {}: running", tag(), spec.name));
+  log(fmt::format("{} {}: running", tag, spec.name));
   std::error_code ec;
   fs::remove(record_of(spec.output), ec);
   auto info = work();
@@ -117,8 +133,8 @@ Result<json> StageCache::run(const StageSpec& spec, const std::function<Result<j
                     {"seconds", sr.seconds}, {"provenance", provenance_json(o_.command_line)}};
   RPN_RETURN_IF_ERROR(write_file_atomic(record_of(spec.output), rec.dump(2) + "\n"));
   if (!spec.resumable_dir.empty()) fs::remove(pending_of(spec.resumable_dir), ec);
-  stages_.push_back(sr);
-  log(fmt::format("{} {}: done in {:.1f} s -> {}", tag(), spec.name, sr.seconds, rel(spec.output)));
+  add_result(sr);
+  log(fmt::format("{} {}: done in {:.1f} s -> {}", tag, spec.name, sr.seconds, rel(spec.output)));
   json out = *info;
   out["outputs"] = outs;
   return out;

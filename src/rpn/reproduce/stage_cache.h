@@ -15,6 +15,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -46,6 +47,8 @@ struct StageSpec {
   std::filesystem::path resumable_dir;         // work dir of a resumable stage (empty: none)
 };
 
+// Thread-safe: stages may run concurrently (parallel training, R-13); the bookkeeping (stage
+// numbers, log lines, the list of results) is serialised, the work itself is not.
 class StageCache {
  public:
   explicit StageCache(StageCacheOptions options) : o_(std::move(options)) {}
@@ -66,16 +69,20 @@ class StageCache {
   static std::filesystem::path pending_of(const std::filesystem::path& dir);
 
   void log(const std::string& line) const;
-  std::string tag() const;                                // "[ 5/42]"
+  std::string tag() const;                                // "[ 5/42]": the latest stage number
   std::string rel(const std::filesystem::path& p) const;  // relative to `out`, generic
   const StageCacheOptions& options() const { return o_; }
+  // Call when no stage is running.
   const std::vector<StageResult>& stages() const { return stages_; }
   int reused() const;
 
  private:
   std::optional<nlohmann::json> finished_record(const StageSpec& spec) const;
+  std::string tag_of(int index) const;
+  void add_result(const StageResult& result);
 
   StageCacheOptions o_;
+  mutable std::mutex mu_;  // guards index_, stages_ and the log
   int index_ = 0;
   int total_ = 0;
   std::vector<StageResult> stages_;

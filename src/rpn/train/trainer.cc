@@ -293,7 +293,9 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
       models::BatchLoader loader(*train_set, std::move(order), options.batch_size,
                                  derive_seed(options.seed, "train", static_cast<uint64_t>(epoch)),
                                  options.workers);
-      Progress progress(fmt::format("epoch {}/{}", epoch, options.epochs), loader.num_batches(),
+      Progress progress(fmt::format("{}{}epoch {}/{}", options.label, options.label.empty() ? "" : " ",
+                                    epoch, options.epochs),
+                        loader.num_batches(),
                         options.quiet);
       while (auto batch = loader.next()) {
         auto out = net->forward(*batch);

@@ -51,6 +51,7 @@ struct TrainOptions {
   int stop_after = 0;           // > 0: stop after this many epochs in this call (tests, resume)
   std::vector<int> hidden;      // override the default hidden widths (empty = default)
   bool quiet = false;           // no progress bar
+  std::string label;            // progress-bar prefix ("kitchen-rpn"); display only, not recorded
   Sampler sampler = Sampler::kAuto;  // training order (validation is always in file order)
 
   // One line naming the bad field.
