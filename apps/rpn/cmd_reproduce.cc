@@ -66,6 +66,10 @@ int cmd_reproduce(const Context& ctx) {
              "threads for generation, batch building and evaluation (results do not "
              "depend on it)",
              "2")
+      .value("train-jobs",
+             "models trained at once, each with max(1, workers / jobs) threads (0: --workers; "
+             "results do not depend on it)",
+             "0")
       .value("seed", "data / training seed; evaluation seeds seed .. seed + seeds - 1", "0")
       .value("paper", "the paper's numbers (JSON; default configs/paper/<what>.json)")
       .toggle("force", "redo every stage")
@@ -88,7 +92,10 @@ int cmd_reproduce(const Context& ctx) {
   if (!workers.ok()) return report_error("reproduce", workers.error());
   auto seed = flags->get_int("seed", 0, int64_t{1} << 62);
   if (!seed.ok()) return report_error("reproduce", seed.error());
+  auto jobs = flags->get_int("train-jobs", 0, 64);
+  if (!jobs.ok()) return report_error("reproduce", jobs.error());
   o.workers = static_cast<int>(*workers);
+  o.train_jobs = static_cast<int>(*jobs);
   o.seed = static_cast<uint64_t>(*seed);
   o.paper = flags->has("paper") ? std::filesystem::path(*flags->get("paper"))
             : kitchen           ? reproduce::default_paper_kitchen_path()

@@ -35,6 +35,8 @@ Status ReproduceOptions::validate() const {
   if (seed > (uint64_t{1} << 62)) return Error{fmt::format("--seed {}: must be < 2^62", seed)};
   if (paper.empty()) return Error{"the paper numbers file is required"};
   if (train_stop_after < 0) return Error{"train_stop_after: must be >= 0"};
+  if (train_jobs < 0 || train_jobs > 64)
+    return Error{fmt::format("--train-jobs {}: must be in 0..64", train_jobs)};
   return ok_status();
 }
 

@@ -55,6 +55,8 @@ struct ReproduceOptions {
   uint64_t seed = 0;            // training data and training seed; validation data seed + 1000000
                                 // (D-5); evaluation seeds seed .. seed + scale.seeds - 1
   int workers = 1;              // threads for generation, batch building and evaluation; 1..64
+  int train_jobs = 0;           // models trained at once; 0 = workers; each gets
+                                // max(1, workers / jobs) torch threads
   bool force = false;           // redo every stage
   std::filesystem::path paper;  // the paper's numbers (configs/paper/grid.json)
   std::string command_line;     // for provenance

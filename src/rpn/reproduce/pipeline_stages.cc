@@ -123,6 +123,7 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
   t.epochs = o.scale.epochs;
   t.seed = o.seed;
   t.workers = s.batch_workers >= 0 ? s.batch_workers : (o.workers > 1 ? o.workers - 1 : 0);
+  t.threads = s.threads;
   t.quiet = o.quiet;
   t.label = s.dir;
   t.stop_after = o.train_stop_after;
@@ -179,7 +180,8 @@ Result<std::map<std::string, json>> run_train_stages(StageCache& cache,
                                                      const ReproduceOptions& o, TrainData& data,
                                                      const std::vector<TrainStage>& stages) {
   const int n = static_cast<int>(stages.size());
-  const int jobs = std::clamp(o.workers, 1, std::max(n, 1));
+  const int jobs = std::clamp(o.train_jobs > 0 ? o.train_jobs : o.workers, 1, std::max(n, 1));
+  const int threads = std::max(1, o.workers / jobs);
   std::vector<std::optional<Result<json>>> results(stages.size());
   std::atomic<int> next{0};
   std::atomic<bool> failed{false};
@@ -187,7 +189,8 @@ Result<std::map<std::string, json>> run_train_stages(StageCache& cache,
     for (int i = next++; i < n; i = next++) {
       if (failed) return;  // an earlier stage failed: start nothing new
       TrainStage s = stages[static_cast<size_t>(i)];
-      if (jobs > 1) s.batch_workers = 0;  // each job is one thread: batches on it
+      s.threads = threads;
+      if (jobs > 1) s.batch_workers = 0;  // batches on the training thread
       results[static_cast<size_t>(i)] = run_train_stage(cache, o, data, s);
       if (!results[static_cast<size_t>(i)]->ok()) failed = true;
     }

@@ -67,6 +67,7 @@ struct TrainStage {
   std::string domain;         // recorded in the config
   nlohmann::json train, val;  // data stage infos
   int batch_workers = -1;     // batch-building threads; -1: options.workers - 1
+  int threads = 1;            // torch intra-op threads
 };
 
 // Trains into runs/<dir> (best.pt, metrics.jsonl); an interrupted run of the same config resumes
@@ -75,8 +76,8 @@ struct TrainStage {
 Result<nlohmann::json> run_train_stage(StageCache& cache, const ReproduceOptions& options,
                                        TrainData& data, const TrainStage& stage);
 
-// Every stage, up to options.workers of them at once, each with one torch thread
-// (docs/decisions.md R-13): a model's weights do not depend on the threads, so the results are
+// Every stage, up to options.train_jobs (default options.workers) of them at once, each with
+// max(1, workers / jobs) torch threads (docs/decisions.md R-13): a model's weights do not depend on the threads, so the results are
 // those of the stages run one after another. Returns the infos by TrainStage::dir; on an error,
 // the running stages finish (their work is kept) and the first error in stage order is returned.
 Result<std::map<std::string, nlohmann::json>> run_train_stages(
