@@ -55,13 +55,12 @@ if(RPN_WITH_BULLET)
   find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
 endif()
 
-# The git revision, stamped into results for provenance.
-execute_process(
-  COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-  OUTPUT_VARIABLE RPN_GIT_REVISION
-  OUTPUT_STRIP_TRAILING_WHITESPACE
-  ERROR_QUIET)
-if(NOT RPN_GIT_REVISION)
-  set(RPN_GIT_REVISION "unknown")
-endif()
+# The git revision, stamped into results for provenance: computed at every build (a commit after
+# configuring must not leave the old revision in the binary), see cmake/git_revision.cmake.
+set(RPN_GIT_REVISION_HEADER ${CMAKE_BINARY_DIR}/generated/rpn_git_revision.h)
+add_custom_target(rpn_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${RPN_GIT_REVISION_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/git_revision.cmake
+  BYPRODUCTS ${RPN_GIT_REVISION_HEADER}
+  COMMENT "git revision"
+  VERBATIM)

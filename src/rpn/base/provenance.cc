@@ -6,9 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#ifndef RPN_GIT_REVISION
-#define RPN_GIT_REVISION "unknown"
-#endif
+#include "rpn_git_revision.h"  // generated at build time: RPN_GIT_REVISION
 
 namespace rpn {
 
