@@ -24,6 +24,7 @@
 #include "rpn/base/provenance.h"
 #include "rpn/base/rng.h"
 #include "rpn/data/dataset.h"
+#include "rpn/data/layout.h"
 #include "rpn/envs/env.h"
 #include "rpn/envs/grid/grid_env.h"
 #include "rpn/envs/grid/grid_tasks.h"
@@ -543,6 +544,9 @@ py::dict dataset_info(const data::DatasetInfo& i) {
   out["seed"] = i.seed;
   out["generator_config"] = i.generator_config;
   out["git_revision"] = i.git_revision;
+  const data::DatasetNames names = data::dataset_names(i);
+  out["entity_names"] = names.entities;
+  out["predicate_names"] = names.predicates;
   return out;
 }
 
@@ -778,6 +782,11 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("num_episodes", [](const PyDataset& d) { return d.d.num_episodes(); })
       .def_property_readonly("num_steps", [](const PyDataset& d) { return d.d.num_steps(); })
       .def("arrays", &dataset_arrays)
+      .def_property_readonly("layout",
+                             [](const PyDataset& d) {
+                               return py::module_::import("json").attr("loads")(
+                                   data::dataset_layout_json(d.d.info, d.d.extra_specs()));
+                             })
       .def("content_hash", [](const PyDataset& d) { return data::content_hash(d.d); });
   m.def("_read_dataset", [](const std::string& path) {
     auto out = std::make_unique<PyDataset>();

@@ -19,6 +19,7 @@ class Dataset:
     ds.episode(e)      one episode: its steps' arrays sliced, the goal, labels per step
     for ep in ds: ...  every episode in order
     ds.domain          the rpn.Domain (entity and predicate names)
+    ds.layout          axes, label columns, units (poses m, boxes px), observation layout
     """
 
     def __init__(self, path):
@@ -27,6 +28,9 @@ class Dataset:
         self.info = self._d.info
         self.arrays = self._d.arrays()
         self.domain = _core.domain(self.info["domain"])
+        # Axes, label-table columns, units and the observation layout of every array (the
+        # file's `layout` attribute; computed the same way for files written without it).
+        self.layout = self._d.layout
 
     @property
     def num_episodes(self):

@@ -47,3 +47,51 @@ def test_reader_errors_name_the_file(workdir):
         assert str(bad) in str(e)
     else:
         raise AssertionError("no error")
+
+
+def test_files_describe_themselves(grid_data, workdir):
+    """Entity and predicate names, label columns, units and the observation layout as HDF5
+    attributes; a file without them (older) still reads."""
+    import json
+    import shutil
+    data, _ = grid_data
+    ds = rpn.read_dataset(data)
+    d = rpn.domain("doorkey")
+    assert ds.info["entity_names"] == d.entities
+    assert ds.info["predicate_names"] == d.predicates
+    with h5py.File(data, "r") as f:
+        assert [x.decode() for x in f.attrs["entity_names"]] == d.entities
+        layout = json.loads(f.attrs["layout"])
+        assert layout == ds.layout
+        sat = layout["labels/satisfied"]["columns"]
+        assert len(sat) == f["labels/satisfied"].shape[1]
+        assert sat[2] == f"value[{d.predicates[0]}]" and sat[-1] == "label"
+        dep = layout["labels/dependency"]["columns"]
+        assert len(dep) == f["labels/dependency"].shape[1]
+        assert layout["steps/observation"]["axes"] == ["step", "object", "feature"]
+        assert layout["extras/grid_state"]["columns"] == ["object_type", "colour", "state"]
+    # A file written before: no name or layout attributes, no names in generator_config.
+    old = workdir / "old.h5"
+    shutil.copy(data, old)
+    with h5py.File(old, "r+") as f:
+        for k in ("entity_names", "predicate_names", "layout"):
+            del f.attrs[k]
+        config = json.loads(f.attrs["generator_config"])
+        del config["entity_names"], config["predicate_names"]
+        f.attrs.create("generator_config", np.bytes_(json.dumps(config)))
+    o = rpn.read_dataset(old)
+    assert o.info["entity_names"] == [] and o.content_hash() == ds.content_hash()
+    assert o.layout["labels/satisfied"]["columns"][2] == "value[p0]"
+
+
+def test_kitchen_files_name_units_and_the_crop_layout(kitchen_checkpoint, workdir):
+    import json
+    with h5py.File(workdir / "k.h5", "r") as f:
+        layout = json.loads(f.attrs["layout"])
+        assert layout["extras/poses"]["units"][:3] == ["m", "m", "m"]
+        assert layout["extras/poses"]["columns"] == ["x", "y", "z", "qx", "qy", "qz", "qw"]
+        assert layout["extras/boxes"]["units"] == "px"
+        assert layout["observation"]["stored_as"] == "crops/pixels[steps/crop_index[step]]"
+        assert len(f.attrs["entity_names"]) == f.attrs["E"]
+    ds = rpn.read_dataset(workdir / "k.h5")
+    assert ds.info["entity_names"] == ds.domain.entities

@@ -5,8 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <cstring>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <unordered_map>
 #include <utility>
@@ -14,6 +15,7 @@
 #include "rpn/base/check.h"
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
+#include "rpn/data/layout.h"
 
 namespace rpn::data {
 
@@ -618,6 +620,13 @@ struct DatasetWriter::Impl {
     RPN_RETURN_IF_ERROR(attr_scalar<int64_t>(root, "num_goal_atoms", total.goal_atoms));
     const bool images = crop_layout();
     if (images) RPN_RETURN_IF_ERROR(attr_scalar<int64_t>(root, "num_crops", total.crops));
+    // Self-describing files (docs/data-format.md "Names, columns and units"): names and layout.
+    const DatasetNames names = dataset_names(info);
+    if (!names.entities.empty()) {
+      RPN_RETURN_IF_ERROR(attr_strings(root, "entity_names", names.entities, false));
+      RPN_RETURN_IF_ERROR(attr_strings(root, "predicate_names", names.predicates, false));
+    }
+    RPN_RETURN_IF_ERROR(attr_string(root, "layout", dataset_layout_json(info, extras)));
 
     const hsize_t NE = static_cast<hsize_t>(total.episodes), S = static_cast<hsize_t>(total.steps);
     const hsize_t TL = static_cast<hsize_t>(total.levels);
@@ -948,7 +957,10 @@ class Reader {
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(type.get(), width);
     H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
-    H5Tset_cset(type.get(), H5T_CSET_UTF8);
+    // The file's character set (ours UTF-8; h5py's numpy bytes are ASCII): HDF5 converts
+    // neither way, and the bytes are read as they are.
+    H5Tset_cset(type.get(), H5Tget_cset(ftype.get()) == H5T_CSET_ASCII ? H5T_CSET_ASCII
+                                                                         : H5T_CSET_UTF8);
     std::string buf(static_cast<size_t>(n) * width, '\0');
     if (n > 0 && H5Aread(h.get(), type.get(), buf.data()) < 0) {
       return error(fmt::format("cannot read attribute '{}'", name));
@@ -1440,6 +1452,89 @@ Result<DatasetSizes> read_dataset_sizes(const std::filesystem::path& path) {
     }
   }
   return z;
+}
+
+DatasetNames dataset_names(const DatasetInfo& info) {
+  DatasetNames out;
+  const auto j = nlohmann::json::parse(info.generator_config, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("entity_names") || !j.contains("predicate_names")) return out;
+  const auto& e = j["entity_names"];
+  const auto& p = j["predicate_names"];
+  if (!e.is_array() || !p.is_array() || e.size() != static_cast<size_t>(info.num_entities) ||
+      p.size() != static_cast<size_t>(info.num_predicates)) {
+    return out;
+  }
+  for (const auto& x : e) out.entities.push_back(x.is_string() ? x.get<std::string>() : "");
+  for (const auto& x : p) out.predicates.push_back(x.is_string() ? x.get<std::string>() : "");
+  return out;
+}
+
+std::string dataset_layout_json(const DatasetInfo& info, const std::vector<ExtraSpec>& extras) {
+  using nlohmann::json;
+  const DatasetNames names = dataset_names(info);
+  // Per-predicate column names of the label tables: value[Open], ..., or value[p0] unnamed.
+  auto per_predicate = [&](const std::string& what) {
+    json cols = json::array();
+    for (int p = 0; p < info.num_predicates; ++p) {
+      // fmt, not operator+: GCC 12 warns falsely (-Wrestrict) on string concatenation here.
+      cols.push_back(names.predicates.empty()
+                         ? fmt::format("{}[p{}]", what, p)
+                         : fmt::format("{}[{}]", what, names.predicates[size_t(p)]));
+    }
+    return cols;
+  };
+  auto cat = [](json a, const json& b) {
+    for (const auto& x : b) a.push_back(x);
+    return a;
+  };
+  const json cells = {"entity", "predicate"};
+  json j = json::object();
+  j["episodes/goal_atoms"] = {{"columns", {"entity", "predicate", "value"}}};
+  j["steps/action"] = {{"meaning", "index into the action_names attribute"}};
+  j["steps/symbolic"] = {{"axes", cat({"step"}, cells)}, {"values", "0 false, 1 true"}};
+  for (const char* k : {"levels/goal", "levels/goal_mask", "levels/focus"}) {
+    j[k] = {{"axes", cat({"level"}, cells)}};
+  }
+  j["labels/satisfied"] = {
+      {"columns", cat(cat(cat({"level", "entity"}, per_predicate("value")), per_predicate("mask")),
+                      json::array({"label"}))}};
+  j["labels/dependency"] = {
+      {"columns", cat(cat(cat(cat(cat({"level", "entity_1", "entity_2"}, per_predicate("value_1")),
+                                  per_predicate("mask_1")),
+                              per_predicate("value_2")),
+                          per_predicate("mask_2")),
+                      json::array({"label"}))}};
+  if (info.has_images()) {
+    j["observation"] = {{"axes", {"object", "row", "column", "channel"}},
+                        {"values", "RGB 0..255 object crops"},
+                        {"stored_as", "crops/pixels[steps/crop_index[step]]"}};
+    j["crops/pixels"] = {{"axes", {"crop", "row", "column", "channel"}}, {"values", "RGB 0..255"}};
+    j["steps/crop_index"] = {{"axes", {"step", "object"}}, {"meaning", "row of crops/pixels"}};
+  } else {
+    j["steps/observation"] = {{"axes", {"step", "object", "feature"}},
+                              {"values", "0/1 object feature rows (docs/data-format.md)"}};
+  }
+  for (const auto& x : extras) {
+    const std::string k = fmt::format("extras/{}", x.name);
+    if (x.name == "poses") {
+      j[k] = {{"axes", {"step", "object", "component"}},
+              {"columns", {"x", "y", "z", "qx", "qy", "qz", "qw"}},
+              {"units", {"m", "m", "m", "1", "1", "1", "1"}}};
+    } else if (x.name == "boxes") {
+      j[k] = {{"axes", {"step", "object", "component"}},
+              {"columns", {"r1", "c1", "r2", "c2"}},
+              {"units", "px"}};
+    } else if (x.name == "grid_state") {
+      j[k] = {{"axes", {"step", "x", "y", "channel"}},
+              {"columns", {"object_type", "colour", "state"}}};
+    } else {
+      j[k] = json::object();
+    }
+  }
+  if (!names.entities.empty()) {
+    j["names"] = "entity axes index the entity_names attribute, predicate axes predicate_names";
+  }
+  return j.dump();
 }
 
 Result<Dataset> read_dataset(const std::filesystem::path& path) {

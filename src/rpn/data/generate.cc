@@ -51,7 +51,9 @@ std::string shard_config(const GenerateOptions& o, const Shard& s) {
   return j.dump();
 }
 
-std::string dataset_config(const GenerateOptions& o) {
+// The merged file's generator_config also names the domain's entities and predicates; the
+// writer stores them as the entity_names / predicate_names attributes (docs/data-format.md).
+std::string dataset_config(const GenerateOptions& o, const symbolic::Domain& domain) {
   nlohmann::json j = {{"task", o.task},
                       {"demos", o.demos},
                       {"seed", o.seed},
@@ -60,6 +62,11 @@ std::string dataset_config(const GenerateOptions& o) {
                       {"demo_seed", "derive_seed(seed, \"demo\", i)"},
                       {"retry_seed", "derive_seed(demo_seed, \"retry\", t) for attempt t >= 1"}};
   if (o.teleport) j["teleport"] = true;
+  for (int e = 0; e < domain.num_entities(); ++e)
+    j["entity_names"].push_back(domain.entity_name(e));
+  for (int p = 0; p < domain.num_predicates(); ++p) {
+    j["predicate_names"].push_back(domain.predicate(p).name);
+  }
   return j.dump();
 }
 
@@ -153,6 +160,8 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
   if (!first_env.ok()) return first_env.error();
   (*first_env)->set_teleport(o.teleport);
   const DatasetInfo base = task_info(**first_env, o);
+  // Kept apart: the env itself moves into a worker below.
+  const symbolic::DomainPtr domain = (*first_env)->domain();
 
   // Fixed shards; finished ones from an earlier run are kept.
   std::vector<Shard> shards;
@@ -229,7 +238,7 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
     total += *z;
   }
   DatasetInfo info = base;
-  info.generator_config = dataset_config(o);
+  info.generator_config = dataset_config(o, *domain);
   std::unique_ptr<DatasetWriter> writer;
   Dataset d;  // one shard at a time, capacity reused
   for (const Shard& s : shards) {
