@@ -26,7 +26,7 @@ int bench_generate(const Context& ctx) {
   if (!flags) return exit_code;
   auto demos = flags->get_int("demos", 1, 10'000'000);
   if (!demos.ok()) return report_error("bench generate", demos.error());
-  auto seed = flags->get_int("seed", 0, INT64_MAX);
+  auto seed = flags->get_seed("seed");
   if (!seed.ok()) return report_error("bench generate", seed.error());
   std::vector<std::string> tasks;
   {

@@ -160,7 +160,7 @@ int bench_kitchen(const Context& ctx) {
   if (!planned.ok()) return report_error("bench kitchen", planned.error());
   auto frames = flags->get_int("frames", 1, 1'000'000);
   if (!frames.ok()) return report_error("bench kitchen", frames.error());
-  auto seed = flags->get_int("seed", 0, INT64_MAX);
+  auto seed = flags->get_seed("seed");
   if (!seed.ok()) return report_error("bench kitchen", seed.error());
   const std::string task = *flags->get("task");
   auto spec = envs::kitchen::parse_task_name(task);

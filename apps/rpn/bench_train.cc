@@ -53,10 +53,11 @@ int bench_train(const Context& ctx) {
   auto batch = flags->get_int("batch", 1, 65536);
   auto threads = flags->get_int("threads", 1, 64);
   auto workers = flags->get_int("workers", 0, 64);
-  auto seed = flags->get_int("seed", 0, INT64_MAX);
-  for (const auto* r : {&demos, &steps, &warmup, &batch, &threads, &workers, &seed}) {
+  auto seed = flags->get_seed("seed");
+  for (const auto* r : {&demos, &steps, &warmup, &batch, &threads, &workers}) {
     if (!r->ok()) return report_error("bench train", r->error());
   }
+  if (!seed.ok()) return report_error("bench train", seed.error());
   std::vector<models::ModelKind> kinds;
   {
     std::stringstream ss(*flags->get("models"));

@@ -90,7 +90,7 @@ int cmd_reproduce(const Context& ctx) {
   o.scale = target->scale;
   auto workers = flags->get_int("workers", 1, 64);
   if (!workers.ok()) return report_error("reproduce", workers.error());
-  auto seed = flags->get_int("seed", 0, int64_t{1} << 62);
+  auto seed = flags->get_seed("seed");
   if (!seed.ok()) return report_error("reproduce", seed.error());
   auto jobs = flags->get_int("train-jobs", 0, 64);
   if (!jobs.ok()) return report_error("reproduce", jobs.error());

@@ -81,19 +81,20 @@ int cmd_train(const Context& ctx) {
   if (!out.ok()) return report_error("train", out.error());
   opts.out = *out;
   auto epochs = flags->get_int("epochs", 1, 100000);
-  auto seed = flags->get_int("seed", 0, INT64_MAX);
+  auto seed = flags->get_seed("seed");
   auto batch = flags->get_int("batch", 1, 65536);
   auto lr = flags->get_double("lr", 1e-9, 10.0);
   auto workers = flags->get_int("workers", 0, 64);
   auto threads = flags->get_int("threads", 1, 64);
   auto stop = flags->get_int("stop-after", 0, 100000);
   auto data_mib = flags->get_int("data-memory-mib", 0, 1 << 20);
-  for (const auto* r : {&epochs, &seed, &batch, &workers, &threads, &stop, &data_mib}) {
+  for (const auto* r : {&epochs, &batch, &workers, &threads, &stop, &data_mib}) {
     if (!r->ok()) return report_error("train", r->error());
   }
+  if (!seed.ok()) return report_error("train", seed.error());
   if (!lr.ok()) return report_error("train", lr.error());
   opts.epochs = static_cast<int>(*epochs);
-  opts.seed = static_cast<uint64_t>(*seed);
+  opts.seed = *seed;
   opts.batch_size = static_cast<int>(*batch);
   opts.lr = *lr;
   opts.workers = static_cast<int>(*workers);

@@ -132,6 +132,23 @@ def test_seeds_cover_the_whole_uint64_range():
         env.reset(seed=-1)
 
 
+def test_every_command_takes_uint64_seeds(workdir, grid_data):
+    data, val = grid_data
+    top = 2**64 - 1
+    run_rpn("train", "--model", "e2e", "--data", data, "--val", val, "--epochs", 1, "--seed", top,
+            "--out", workdir / "seed-top", "--quiet")
+    import rpn.torch
+    assert rpn.torch.load(workdir / "seed-top" / "best.pt").metadata["train"]["seed"] == top
+    for args in (("train", "--model", "e2e", "--data", data, "--val", val, "--out",
+                  workdir / "seed-bad"),
+                 ("reproduce", "grid", "--out", workdir / "seed-bad"),
+                 ("bench", "train", "--steps", 1)):
+        bad = run_rpn(*args, "--seed", 2**64, check=False)
+        assert bad.returncode == 2, args
+        assert "outside [0, 18446744073709551615]" in bad.stderr, bad.stderr
+        assert len(bad.stderr.strip().splitlines()) == 1, bad.stderr
+
+
 def test_macro_steps_with_the_oracle_planner_solve_an_episode():
     env = rpn.make("doorkey-d2")
     env.reset(seed=7)

@@ -32,7 +32,6 @@ Status ReproduceOptions::validate() const {
   }
   if (workers < 1 || workers > 64)
     return Error{fmt::format("--workers {}: must be in 1..64", workers)};
-  if (seed > (uint64_t{1} << 62)) return Error{fmt::format("--seed {}: must be < 2^62", seed)};
   if (paper.empty()) return Error{"the paper numbers file is required"};
   if (train_stop_after < 0) return Error{"train_stop_after: must be >= 0"};
   if (train_jobs < 0 || train_jobs > 64)
