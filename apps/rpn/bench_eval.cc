@@ -14,6 +14,7 @@
 #include "flags.h"
 #include "planner_select.h"
 #include "rpn/base/rng.h"
+#include "rpn/base/stats.h"
 #include "rpn/base/timer.h"
 #include "rpn/envs/expert.h"
 #include "rpn/eval/evaluate.h"
@@ -21,14 +22,6 @@
 namespace rpn::cli {
 
 namespace {
-
-// Nearest-rank percentile, q in [0, 1], of an unsorted copy.
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
-}
 
 int run_one(const Context& ctx, const std::string& task, int episodes,
             const PlannerSelection& sel) {

@@ -1,5 +1,5 @@
 rpn_add_library(rpn_base
-  SOURCES check.cc files.cc hash.cc progress.cc provenance.cc rng.cc timer.cc
+  SOURCES check.cc files.cc hash.cc progress.cc provenance.cc rng.cc stats.cc timer.cc
   DEPS fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 # Provenance: the revision header (generated at every build) is included by one file only, so a
 # new commit recompiles provenance.cc alone.

@@ -38,30 +38,6 @@ struct TrialRecord {
   EpisodeResult episode;
 };
 
-MeanSe mean_se(const std::vector<double>& v) {
-  MeanSe m;
-  if (v.empty()) return m;
-  double sum = 0;
-  for (double x : v) sum += x;
-  m.mean = sum / static_cast<double>(v.size());
-  if (v.size() > 1) {
-    double ss = 0;
-    for (double x : v) ss += (x - m.mean) * (x - m.mean);
-    m.se = std::sqrt(ss / static_cast<double>(v.size() - 1)) /
-           std::sqrt(static_cast<double>(v.size()));
-  }
-  return m;
-}
-
-// Nearest-rank percentile of a sorted vector, q in [0, 1].
-double percentile(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return 0.0;
-  const auto n = static_cast<double>(sorted.size());
-  auto rank = static_cast<size_t>(std::ceil(q * n));
-  rank = std::clamp<size_t>(rank, 1, sorted.size());
-  return sorted[rank - 1];
-}
-
 }  // namespace
 
 Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_env,
@@ -190,7 +166,6 @@ Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_e
   report.planner_calls = over_seeds([](const SeedStats& s) { return s.mean_planner_calls; });
   report.primitive_actions_success.mean =
       successes > 0 ? static_cast<double>(success_actions) / static_cast<double>(successes) : 0.0;
-  std::sort(latencies.begin(), latencies.end());
   report.decisions = static_cast<int64_t>(latencies.size());
   report.latency_p50_ms = percentile(latencies, 0.50);
   report.latency_p99_ms = percentile(latencies, 0.99);

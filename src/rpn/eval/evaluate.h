@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "rpn/base/result.h"
+#include "rpn/base/stats.h"
 #include "rpn/envs/env.h"
 #include "rpn/eval/episode.h"
 #include "rpn/planning/planner.h"
@@ -41,10 +42,7 @@ struct EvalOptions {
 using EnvFactory = std::function<Result<std::unique_ptr<envs::Env>>()>;
 using PlannerFactory = std::function<Result<std::unique_ptr<planning::Planner>>()>;
 
-struct MeanSe {
-  double mean = 0.0;
-  double se = 0.0;  // standard error over the seeds: sample std / sqrt(seeds); 0 for one seed
-};
+using MeanSe = rpn::MeanSe;  // over the seeds: sample std / sqrt(seeds); 0 for one seed
 
 struct SeedStats {
   uint64_t seed = 0;

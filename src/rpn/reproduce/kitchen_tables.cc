@@ -5,6 +5,7 @@
 #include <cmath>
 #include <tuple>
 
+#include "rpn/base/stats.h"
 #include "rpn/eval/episode.h"
 #include "rpn/viz/report.h"
 
@@ -17,19 +18,10 @@ namespace {
 constexpr const char* kBreakdownTask = "kitchen-i6-d3";
 constexpr double kCompletionPaperSe = 0.1;  // the paper: every completion s.e. is <= 0.1
 
-// {mean, se} over per-seed values: sample std / sqrt(n), 0 for one value (eval::evaluate's).
+// {mean, se} over per-seed values (eval::evaluate's definition).
 json mean_se(const std::vector<double>& v) {
-  double sum = 0;
-  for (double x : v) sum += x;
-  const double mean = v.empty() ? 0.0 : sum / static_cast<double>(v.size());
-  double se = 0;
-  if (v.size() > 1) {
-    double ss = 0;
-    for (double x : v) ss += (x - mean) * (x - mean);
-    se = std::sqrt(ss / static_cast<double>(v.size() - 1)) /
-         std::sqrt(static_cast<double>(v.size()));
-  }
-  return {{"mean", mean}, {"se", se}};
+  const MeanSe m = rpn::mean_se(v);
+  return {{"mean", m.mean}, {"se", m.se}};
 }
 
 std::vector<std::string> breakdown_columns() {
