@@ -158,7 +158,12 @@ bool tune_allocator_for_training() {
   const bool no_mmap = mallopt(M_MMAP_MAX, 0) == 1;
   const bool no_trim = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
   const bool top_pad = mallopt(M_TOP_PAD, 64 << 20) == 1;
-  return no_mmap && no_trim && top_pad;
+  // Threads other than the main one get their own arenas, which glibc always grows by mmap
+  // (heaps of 64 MiB, and larger blocks mmapped directly), so two trainings on two threads
+  // faulted their buffers in afresh every step again (29 % system time, R-13). One arena, the
+  // sbrk heap, serves every thread that starts after this call.
+  const bool one_arena = mallopt(M_ARENA_MAX, 1) == 1;
+  return no_mmap && no_trim && top_pad && one_arena;
 }
 
 Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& inputs) {
