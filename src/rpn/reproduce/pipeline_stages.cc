@@ -198,8 +198,7 @@ Result<std::map<std::string, json>> run_train_stages(StageCache& cache,
   if (jobs == 1) {
     job();
   } else {
-    // Before the threads exist: their allocations must come from the one tuned heap (TF-2).
-    train::tune_allocator_for_training();
+    const train::SharedHeap heap;  // before the threads exist (TF-2, R-13)
     std::vector<std::thread> threads;
     for (int j = 0; j < jobs; ++j) threads.emplace_back(job);
     for (auto& t : threads) t.join();

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <malloc.h>
+#include <unistd.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -158,12 +159,23 @@ bool tune_allocator_for_training() {
   const bool no_mmap = mallopt(M_MMAP_MAX, 0) == 1;
   const bool no_trim = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
   const bool top_pad = mallopt(M_TOP_PAD, 64 << 20) == 1;
+  return no_mmap && no_trim && top_pad;
+}
+
+SharedHeap::SharedHeap() {
   // Threads other than the main one get their own arenas, which glibc always grows by mmap
-  // (heaps of 64 MiB, and larger blocks mmapped directly), so two trainings on two threads
-  // faulted their buffers in afresh every step again (29 % system time, R-13). One arena, the
-  // sbrk heap, serves every thread that starts after this call.
-  const bool one_arena = mallopt(M_ARENA_MAX, 1) == 1;
-  return no_mmap && no_trim && top_pad && one_arena;
+  // (heaps of 64 MiB, larger blocks mmapped directly), so two trainings on two threads faulted
+  // their buffers in afresh every step (29 % system time, R-13). With one arena every thread
+  // started from now on allocates from the tuned sbrk heap.
+  tune_allocator_for_training();
+  mallopt(M_ARENA_MAX, 1);
+}
+
+SharedHeap::~SharedHeap() {
+  // glibc's default limit (8 arenas per core on 64-bit) for the threads started later, e.g.
+  // evaluation workers, which allocate often and would contend for one arena.
+  const long cores = std::max(1L, sysconf(_SC_NPROCESSORS_ONLN));
+  mallopt(M_ARENA_MAX, static_cast<int>(8 * cores));
 }
 
 Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& inputs) {

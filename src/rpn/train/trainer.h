@@ -89,9 +89,20 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
 // Keeps freed tensor buffers in the heap instead of returning them to the OS (glibc: no mmap'd
 // blocks, trim threshold 1 GiB): every training step allocates and frees the same buffers (a
 // few MiB on the grid, hundreds on kitchen images), and re-faulting fresh pages cost ~30 % of a
-// grid step (docs/decisions.md T-8, TF-2). One malloc arena for all threads, since other arenas
-// always grow by mmap. Process-wide; called by train_model, `rpn bench train` and before
-// parallel training threads start. Returns whether glibc accepted every setting.
+// grid step (docs/decisions.md T-8, TF-2). Process-wide; called by train_model and `rpn bench
+// train`. Returns whether glibc accepted every setting.
 bool tune_allocator_for_training();
+
+// While alive, threads started after its construction allocate from the main heap tuned above
+// (one malloc arena); other arenas always grow by mmap, so trainings on threads of their own
+// re-faulted their buffers every step (docs/decisions.md R-13). Construct before starting
+// parallel training threads, destroy after joining them.
+class SharedHeap {
+ public:
+  SharedHeap();
+  ~SharedHeap();
+  SharedHeap(const SharedHeap&) = delete;
+  SharedHeap& operator=(const SharedHeap&) = delete;
+};
 
 }  // namespace rpn::train
