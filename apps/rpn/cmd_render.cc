@@ -68,7 +68,8 @@ int cmd_render(const Context& ctx) {
       "intermediate steps and a text picture on stdout; with --out also an RGB PNG.\n"
       "--expert runs the expert first and draws the final state. For image-crop observations\n"
       "(kitchen) --out also writes OUT-crops.png, a contact sheet of the object crops,\n"
-      "and --episode writes OUT.gif, the expert solving the task (one frame per action).");
+      "and --episode writes OUT.gif, the expert solving the task (one frame per action), and\n"
+      "OUT-crops-final.png; the instance shown is the one animated.");
   parser.value("task", "a task from 'rpn list'")
       .value("seed", "instance seed (reset(seed))", "0")
       .value("out", "PNG file to write")
@@ -84,35 +85,48 @@ int cmd_render(const Context& ctx) {
   auto env = ctx.tasks.make(*task);
   if (!env.ok()) return report_error("render", env.error());
   envs::Env& e = **env;
-  const envs::Problem& problem = e.reset(static_cast<uint64_t>(*seed));
+  if (flags->has("episode") && !flags->has("out")) {
+    return report_error("render", Error{"--episode needs --out"});
+  }
+  // --episode shows the instance it animates: the first expert-solvable one from --seed (the draw
+  // rpn generate makes, K5), which is the seed's own unless that one is unsolvable.
+  uint64_t instance_seed = static_cast<uint64_t>(*seed);
+  int redrawn = 0;
+  if (flags->has("episode")) {
+    auto inst = envs::draw_solvable(e, instance_seed, 100);
+    if (!inst.ok()) return report_error("render", inst.error(), kExitFailure);
+    instance_seed = inst->seed;
+    redrawn = inst->rejected;
+  }
+  const envs::Problem& problem = e.reset(instance_seed);
   const symbolic::Domain& d = *e.domain();
 
   std::printf("task %s  seed %llu\n", task->c_str(), static_cast<unsigned long long>(*seed));
+  if (redrawn > 0) {
+    std::printf("instance seed %llu (%d unsolvable instance%s redrawn first)\n",
+                static_cast<unsigned long long>(instance_seed), redrawn, redrawn == 1 ? "" : "s");
+  }
   std::printf("goal: %s\n", atoms_text(d, problem.goal).c_str());
   for (size_t i = 0; i < problem.steps.size(); ++i) {
     std::printf("  step %zu: %s\n", i + 1, atoms_text(d, problem.steps[i]).c_str());
   }
-  if (flags->has("episode") && !flags->has("out")) {
-    return report_error("render", Error{"--episode needs --out"});
-  }
-  // Frames before each primitive action plus the final state (--episode); the initial crops.
-  std::vector<Image> frames;
+  // The initial state's picture and crops; with --episode, frames before each primitive action
+  // plus the final state, and the final crops.
   const bool crops = is_crop_observation(e.observe());
   const Image crop_sheet = crops ? contact_sheet(e.observe(), d) : Image();
+  const Image initial = e.render_image();
+  const std::string initial_text = e.render_text();
+  std::vector<Image> frames;
+  Image final_sheet;
   if (flags->has("episode")) {
-    // The first expert-solvable instance from --seed (the draw rpn generate makes, K5).
-    auto inst = envs::draw_solvable(e, static_cast<uint64_t>(*seed), 100);
-    if (!inst.ok()) return report_error("render", inst.error(), kExitFailure);
     const envs::ExpertResult r =
         envs::run_expert(e, [&](int, int) { frames.push_back(e.render_image()); });
     frames.push_back(e.render_image());
-    std::printf(
-        "episode: instance seed %llu (%d unsolvable redrawn): %s, %d primitive actions, "
-        "%d macros%s%s\n",
-        static_cast<unsigned long long>(inst->seed), inst->rejected,
-        envs::expert_status_name(r.status), r.primitive_actions, r.macros, r.ok() ? "" : ": ",
-        r.reason.c_str());
-    e.reset(static_cast<uint64_t>(*seed));
+    if (crops) final_sheet = contact_sheet(e.observe(), d);
+    std::printf("episode: %s, %d primitive actions, %d macros%s%s\n",
+                envs::expert_status_name(r.status), r.primitive_actions, r.macros,
+                r.ok() ? "" : ": ", r.reason.c_str());
+    e.reset(instance_seed);
   }
   if (flags->has("expert")) {
     const envs::ExpertResult r = envs::run_expert(e);
@@ -120,18 +134,26 @@ int cmd_render(const Context& ctx) {
                 envs::expert_status_name(r.status), r.primitive_actions, r.macros,
                 r.ok() ? "" : ": ", r.reason.c_str());
   }
-  std::printf("%s", e.render_text().c_str());
+  std::printf("%s", initial_text.c_str());
   if (flags->has("out")) {
     const std::string out = *flags->get("out");
-    const Status st = viz::write_png(e.render_image(), out);
+    const Status st = viz::write_png(initial, out);
     if (!st.ok()) return report_error("render", st.error());  // a bad --out path: exit 2
     std::printf("wrote %s\n", out.c_str());
+    const int64_t n = crops ? e.observe().shape[0] : 0;
     if (crops) {
       const std::string sheet = sibling(out, "-crops", ".png");
       const Status cs = viz::write_png(crop_sheet, sheet);
       if (!cs.ok()) return report_error("render", cs.error());
       std::printf("wrote %s (%lld object crops of the initial state)\n", sheet.c_str(),
-                  static_cast<long long>(e.observe().shape[0]));
+                  static_cast<long long>(n));
+    }
+    if (!final_sheet.rgb.empty()) {
+      const std::string sheet = sibling(out, "-crops-final", ".png");
+      const Status cs = viz::write_png(final_sheet, sheet);
+      if (!cs.ok()) return report_error("render", cs.error());
+      std::printf("wrote %s (%lld object crops of the final state)\n", sheet.c_str(),
+                  static_cast<long long>(n));
     }
     if (!frames.empty()) {
       const std::string gif = sibling(out, "", ".gif");

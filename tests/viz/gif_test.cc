@@ -71,9 +71,13 @@ TEST(Gif, RoundTripExactPalette) {
   }
 }
 
-TEST(Gif, MoreThan256ColoursUseTheCube) {
-  // A gradient with 64 * 64 distinct colours.
-  Image im(64, 64);
+TEST(Gif, MoreThan256ColoursUseAMedianCutPalette) {
+  // A gradient with 64 * 64 distinct colours beside two large flat regions (a render's walls and
+  // objects): the flat colours come out (nearly) exact, the gradient close.
+  Image im(192, 64);
+  const Rgb grey{90, 90, 90}, brown{173, 61, 40};
+  fill_rect(im, 64, 0, 64, 64, grey);
+  fill_rect(im, 128, 0, 64, 64, brown);
   for (int y = 0; y < 64; ++y) {
     for (int x = 0; x < 64; ++x) {
       uint8_t* p = im.at(x, y);
@@ -86,30 +90,28 @@ TEST(Gif, MoreThan256ColoursUseTheCube) {
   ASSERT_TRUE(bytes.ok());
   Result<GifAnimation> anim = decode_gif(*bytes);
   ASSERT_TRUE(anim.ok()) << anim.error().message;
-  // Each channel lands on the nearest cube level: R, B within 255/10, G within 255/12.
+  const Image& out = anim->frames[0];
+  double sum = 0;
+  int worst = 0;
   for (int y = 0; y < 64; ++y) {
     for (int x = 0; x < 64; ++x) {
-      const uint8_t* a = im.at(x, y);
-      const uint8_t* b = anim->frames[0].at(x, y);
-      ASSERT_LE(std::abs(a[0] - b[0]), 26);
-      ASSERT_LE(std::abs(a[1] - b[1]), 22);
-      ASSERT_LE(std::abs(a[2] - b[2]), 26);
+      for (int c = 0; c < 3; ++c) {
+        const int d = std::abs(im.at(x, y)[c] - out.at(x, y)[c]);
+        sum += d;
+        worst = std::max(worst, d);
+      }
     }
   }
-  // Pure colours are exact on the cube.
-  const Image pure = [] {
-    Image p = filled(300, 1, kBlack);
-    for (int x = 0; x < 300; ++x) p.at(x, 0)[0] = static_cast<uint8_t>(x % 256);  // 256 reds
-    p.at(299, 0)[1] = 255;  // plus one more colour: over 256, the cube
-    fill_rect(p, 0, 0, 1, 1, Rgb{0, 0, 255});
-    fill_rect(p, 1, 0, 1, 1, Rgb{255, 255, 255});
-    return p;
-  }();
-  Result<GifAnimation> pa = decode_gif(*encode_gif({pure}));
-  ASSERT_TRUE(pa.ok());
-  EXPECT_EQ(pixel(pa->frames[0], 0, 0), (Rgb{0, 0, 255}));
-  EXPECT_EQ(pixel(pa->frames[0], 1, 0), (Rgb{255, 255, 255}));
-  EXPECT_EQ(pixel(pa->frames[0], 255, 0), (Rgb{255, 0, 0}));
+  EXPECT_LT(sum / (64 * 64 * 3), 4.0);  // the old 6x7x6 cube: ~10
+  EXPECT_LE(worst, 16);
+  for (const auto& [x, colour] : {std::pair{100, grey}, std::pair{150, brown}}) {
+    const uint8_t* p = out.at(x, 10);
+    EXPECT_LE(std::abs(p[0] - colour.r), 2) << x;
+    EXPECT_LE(std::abs(p[1] - colour.g), 2) << x;
+    EXPECT_LE(std::abs(p[2] - colour.b), 2) << x;
+  }
+  // Deterministic bytes.
+  EXPECT_EQ(*bytes, *encode_gif({im}));
 }
 
 TEST(Gif, LzwEdgeCases) {

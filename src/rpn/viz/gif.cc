@@ -46,15 +46,7 @@ class Palette {
       exact_colours_ = std::move(seen);
       return;
     }
-    // The 6x7x6 cube.
-    for (int r = 0; r < 6; ++r) {
-      for (int g = 0; g < 7; ++g) {
-        for (int b = 0; b < 6; ++b) {
-          colours_[static_cast<size_t>((r * 7 + g) * 6 + b)] =
-              uint32_t(r * 255 / 5) << 16 | uint32_t((g * 255 + 3) / 6) << 8 | uint32_t(b * 51);
-        }
-      }
-    }
+    median_cut(frames);
   }
 
   uint8_t index(const uint8_t* p) const {
@@ -63,10 +55,7 @@ class Palette {
       auto it = std::lower_bound(exact_colours_.begin(), exact_colours_.end(), c);
       return static_cast<uint8_t>(it - exact_colours_.begin());
     }
-    const int r = (p[0] * 5 + 127) / 255;
-    const int g = (p[1] * 6 + 127) / 255;
-    const int b = (p[2] * 5 + 127) / 255;
-    return static_cast<uint8_t>((r * 7 + g) * 6 + b);
+    return lut_[bin_of(p)];
   }
 
   void append_table(std::string& out) const {
@@ -78,9 +67,139 @@ class Palette {
   }
 
  private:
+  static constexpr int kBits = 5;  // histogram bins per channel: 32
+  static constexpr int kBins = 1 << (3 * kBits);
+
+  static int bin_of(const uint8_t* p) {
+    return (p[0] >> (8 - kBits)) << (2 * kBits) | (p[1] >> (8 - kBits)) << kBits |
+           (p[2] >> (8 - kBits));
+  }
+
+  struct Bin {
+    uint64_t count = 0;
+    uint64_t sum[3] = {0, 0, 0};  // of the full 8-bit values
+  };
+
+  // Median cut over a 15-bit histogram of every frame (Heckbert): the box with the most pixels
+  // among those spanning more than one bin is split at the pixel median of its longest axis,
+  // until 256 boxes; each palette entry is the mean colour of its box's pixels. A pixel maps to
+  // the entry nearest to its bin's mean colour. Deterministic: ties go to the lowest box/entry.
+  void median_cut(const std::vector<Image>& frames) {
+    std::vector<Bin> hist(kBins);
+    for (const Image& f : frames) {
+      for (size_t i = 0; i < f.rgb.size(); i += 3) {
+        Bin& b = hist[static_cast<size_t>(bin_of(&f.rgb[i]))];
+        ++b.count;
+        for (int c = 0; c < 3; ++c) b.sum[c] += f.rgb[i + static_cast<size_t>(c)];
+      }
+    }
+    std::vector<int> used;  // occupied bins
+    for (int b = 0; b < kBins; ++b) {
+      if (hist[static_cast<size_t>(b)].count > 0) used.push_back(b);
+    }
+    auto channel = [](int bin, int c) { return (bin >> (kBits * (2 - c))) & ((1 << kBits) - 1); };
+    struct Box {
+      std::vector<int> bins;
+      uint64_t pixels = 0;
+      int axis = 0, span = 0;  // the longest axis and its extent in bins
+    };
+    auto make_box = [&](std::vector<int> bins) {
+      Box box;
+      int lo[3] = {99, 99, 99}, hi[3] = {-1, -1, -1};
+      for (int b : bins) {
+        box.pixels += hist[static_cast<size_t>(b)].count;
+        for (int c = 0; c < 3; ++c) {
+          lo[c] = std::min(lo[c], channel(b, c));
+          hi[c] = std::max(hi[c], channel(b, c));
+        }
+      }
+      for (int c = 0; c < 3; ++c) {
+        if (hi[c] - lo[c] > box.span) {
+          box.span = hi[c] - lo[c];
+          box.axis = c;
+        }
+      }
+      box.bins = std::move(bins);
+      return box;
+    };
+    std::vector<Box> boxes;
+    boxes.push_back(make_box(used));
+    while (boxes.size() < 256) {
+      int pick = -1;
+      for (size_t i = 0; i < boxes.size(); ++i) {
+        if (boxes[i].span > 0 && (pick < 0 || boxes[i].pixels > boxes[size_t(pick)].pixels)) {
+          pick = static_cast<int>(i);
+        }
+      }
+      if (pick < 0) break;  // every box is one bin
+      Box& box = boxes[static_cast<size_t>(pick)];
+      const int axis = box.axis;
+      std::stable_sort(box.bins.begin(), box.bins.end(), [&](int a, int b) {
+        return channel(a, axis) < channel(b, axis);
+      });
+      // Cut after the bin where half the pixels are reached, moved to the nearest change of the
+      // axis value (one exists: the span is > 0), forward first, so both halves are non-empty.
+      const size_t n = box.bins.size();
+      auto value = [&](size_t i) { return channel(box.bins[i], axis); };
+      uint64_t acc = 0;
+      size_t mid = 1;
+      for (size_t i = 0; i + 1 < n; ++i) {
+        acc += hist[static_cast<size_t>(box.bins[i])].count;
+        mid = i + 1;
+        if (2 * acc >= box.pixels) break;
+      }
+      size_t cut = mid;
+      while (cut < n && value(cut) == value(cut - 1)) ++cut;
+      if (cut == n) {
+        cut = mid;
+        while (value(cut) == value(cut - 1)) --cut;
+      }
+      std::vector<int> upper(box.bins.begin() + static_cast<std::ptrdiff_t>(cut), box.bins.end());
+      box.bins.resize(cut);
+      Box lower = make_box(std::move(box.bins));
+      boxes[static_cast<size_t>(pick)] = std::move(lower);
+      boxes.push_back(make_box(std::move(upper)));
+    }
+    std::vector<std::array<int, 3>> entries;
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      uint64_t sum[3] = {0, 0, 0};
+      for (int b : boxes[i].bins) {
+        for (int c = 0; c < 3; ++c) sum[c] += hist[static_cast<size_t>(b)].sum[c];
+      }
+      std::array<int, 3> rgb{};
+      for (int c = 0; c < 3; ++c) {
+        rgb[static_cast<size_t>(c)] =
+            static_cast<int>((sum[c] + boxes[i].pixels / 2) / boxes[i].pixels);
+      }
+      entries.push_back(rgb);
+      colours_[i] = uint32_t(rgb[0]) << 16 | uint32_t(rgb[1]) << 8 | uint32_t(rgb[2]);
+    }
+    lut_.assign(kBins, 0);
+    for (int b : used) {
+      const Bin& h = hist[static_cast<size_t>(b)];
+      int mean[3];
+      for (int c = 0; c < 3; ++c) mean[c] = static_cast<int>((h.sum[c] + h.count / 2) / h.count);
+      int best = 0;
+      long best_d = -1;
+      for (size_t e = 0; e < entries.size(); ++e) {
+        long d = 0;
+        for (int c = 0; c < 3; ++c) {
+          const long x = mean[c] - entries[e][static_cast<size_t>(c)];
+          d += x * x;
+        }
+        if (best_d < 0 || d < best_d) {
+          best_d = d;
+          best = static_cast<int>(e);
+        }
+      }
+      lut_[static_cast<size_t>(b)] = static_cast<uint8_t>(best);
+    }
+  }
+
   bool exact_ = true;
   std::vector<uint32_t> exact_colours_;  // ascending
   std::array<uint32_t, 256> colours_{};
+  std::vector<uint8_t> lut_;  // histogram bin -> entry (median cut)
 };
 
 void put_u16(std::string& out, int v) {

@@ -8,8 +8,10 @@
 //
 // Palette (deterministic, docs/data-format.md): when all frames together use at most 256 distinct
 // colours the palette is exactly those colours in ascending 0xRRGGBB order (lossless, the usual
-// case for grid renders and labels); otherwise a fixed 6x7x6 colour cube (R 6 levels, G 7,
-// B 6; entries 252..255 black) with each channel rounded to the nearest level.
+// case for grid renders and labels); otherwise a median cut of all frames' colours (a 15-bit
+// histogram split at the pixel median of the longest axis of the most populated box, up to 256
+// boxes, each entry its box's mean colour), each pixel mapped to the entry nearest its bin's
+// mean, no dithering. (A fixed colour cube, used before, shifted the kitchen's greys and browns.)
 
 #include <filesystem>
 #include <string>

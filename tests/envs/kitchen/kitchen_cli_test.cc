@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "cli/cli_util.h"
 #include "rpn/base/files.h"
 #include "rpn/data/dataset.h"
@@ -32,6 +34,36 @@ TEST(KitchenCli, RenderWritesImageCropsAndEpisode) {
   const size_t n = gif->frames.size();
   EXPECT_TRUE(n == 25 || n == 27 || n == 29) << n;
   EXPECT_NE(gif->frames.front().rgb, gif->frames.back().rgb);
+}
+
+// Seed 2's own instance is unsolvable for the expert: the printout, the PNG and the crop
+// sheet show the redrawn instance that the GIF animates, and the final crops differ.
+TEST(KitchenCli, RenderEpisodeShowsTheInstanceItAnimates) {
+  TempDir dir;
+  const auto out = (dir / "r.png").string();
+  const auto r =
+      run_rpn({"render", "--task", "kitchen-i3-d2", "--seed", "2", "--out", out, "--episode"}, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(1 unsolvable instance redrawn first)"), std::string::npos) << r.out;
+  auto img = viz::read_png(out);
+  auto gif = viz::read_gif(dir / "r.gif");
+  ASSERT_TRUE(img.ok() && gif.ok());
+  // The GIF's palette is lossy (> 256 colours): compare the first frame to the PNG loosely, and
+  // to the last frame, which must differ more.
+  auto distance = [](const Image& a, const Image& b) {
+    double d = 0;
+    for (size_t i = 0; i < a.rgb.size(); ++i) d += std::abs(int(a.rgb[i]) - int(b.rgb[i]));
+    return d / static_cast<double>(a.rgb.size());
+  };
+  const double first = distance(*img, gif->frames.front());
+  const double last = distance(*img, gif->frames.back());
+  EXPECT_LT(first, 3.0);
+  EXPECT_GT(last, 3 * first);
+  auto initial = viz::read_png(dir / "r-crops.png");
+  auto final_sheet = viz::read_png(dir / "r-crops-final.png");
+  ASSERT_TRUE(initial.ok() && final_sheet.ok());
+  EXPECT_EQ(initial->width, final_sheet->width);
+  EXPECT_NE(initial->rgb, final_sheet->rgb);
 }
 
 TEST(KitchenCli, BadInputIsAOneLineUsageError) {
