@@ -8,12 +8,15 @@
 #include <vector>
 
 #include "commands.h"
+#include "crop_sheet.h"
 #include "flags.h"
 #include "planner_select.h"
+#include "rpn/base/files.h"
 #include "rpn/base/rng.h"
 #include "rpn/envs/expert.h"
 #include "rpn/eval/episode.h"
 #include "rpn/symbolic/goal_text.h"
+#include "rpn/viz/episode_viewer.h"
 #include "rpn/viz/gif.h"
 #include "rpn/viz/png.h"
 #include "rpn/viz/raster.h"
@@ -28,6 +31,11 @@ class LabellingPlanner final : public planning::Planner {
   explicit LabellingPlanner(std::unique_ptr<planning::Planner> inner) : inner_(std::move(inner)) {}
   std::string_view name() const override { return inner_->name(); }
   planning::PlanResult plan(const envs::Env& env, const symbolic::Goal& goal) override {
+    ++calls;
+    if (keep_crops) {
+      const envs::Observation obs = env.observe();
+      crops = is_crop_observation(obs) ? contact_sheet(obs, *env.domain()) : Image();
+    }
     auto r = inner_->plan(env, goal);
     label = r.status == planning::PlanStatus::kSubgoal
                 ? symbolic::format_goal(*env.domain(), r.subgoal)
@@ -35,6 +43,9 @@ class LabellingPlanner final : public planning::Planner {
     return r;
   }
   std::string label;
+  int calls = 0;            // plan() calls so far
+  bool keep_crops = false;  // keep the object crops the latest call saw (rpn plan --html)
+  Image crops;              // empty for observations that are not crops
 
  private:
   std::unique_ptr<planning::Planner> inner_;
@@ -59,12 +70,15 @@ int cmd_plan(const Context& ctx) {
       "plan", "--task TASK (--model FILE | --planner oracle) [--seed S] [--trial T] [--frames DIR]",
       "Run one episode and print, for every planner call, the goal, the serialized blocks, the\n"
       "chain of predicted preconditions, the reachable subgoal and the controller's outcome.\n"
-      "The instance is trial T of evaluation seed S, exactly as `rpn eval --seed S` runs it.");
+      "The instance is trial T of evaluation seed S, exactly as `rpn eval --seed S` runs it.\n"
+      "--html DIR writes the frames and DIR/index.html, a viewer of the episode: the frames with\n"
+      "a slider and, beside each, the call's trace, subgoal and outcome (kitchen: its crops).");
   parser.value("task", "task name (rpn list)")
       .value("seed", "evaluation seed", "0")
       .value("trial", "trial index within the seed", "0")
       .value("max-calls", "planner calls (0: the task's limit)", "0")
-      .value("frames", "directory for one PNG per primitive step and episode.gif");
+      .value("frames", "directory for one PNG per primitive step and episode.gif")
+      .value("html", "directory for the frames, episode.gif and index.html (an episode viewer)");
   add_planner_flags(parser);
   int exit_code = kExitOk;
   auto flags = parse_or_exit(parser, ctx, exit_code);
@@ -104,28 +118,57 @@ int cmd_plan(const Context& ctx) {
 
   std::filesystem::path frames;
   if (flags->has("frames")) frames = *flags->get("frames");
+  const bool html = flags->has("html");
+  if (html) {
+    const std::filesystem::path dir = *flags->get("html");
+    if (!frames.empty() && frames != dir) {
+      return report_error("plan", Error{"--frames and --html name different directories"});
+    }
+    frames = dir;
+    std::error_code ec;
+    std::filesystem::create_directories(frames, ec);
+    if (ec) return report_error("plan", Error{fmt::format("--html {}: {}", frames.string(),
+                                                          ec.message())});
+    planner.keep_crops = true;
+  }
+  viz::EpisodeView view;
   std::vector<Image> images;
   Status frame_status;
   int step = 0;
   auto save_frame = [&](const std::string& label) {
     if (frames.empty() || !frame_status.ok()) return;
     Image img = labelled_frame(env, label);
-    frame_status = viz::write_png(img, frames / fmt::format("step_{:04d}.png", step++));
+    const std::string name = fmt::format("step_{:04d}.png", step++);
+    frame_status = viz::write_png(img, frames / name);
     images.push_back(std::move(img));
+    view.frames.push_back({name, planner.calls - 1, label});
   };
 
   eval::EpisodeOptions eo;
   eo.max_planner_calls = *calls > 0 ? static_cast<int>(*calls) : env.task().max_planner_calls;
   eo.before_action = [&](int) { save_frame(planner.label); };
   eo.on_decision = [&](const eval::Decision& d) {
-    std::printf("call %d (%.3f ms):\n%s", d.call, d.latency_ms,
-                planning::format_plan(domain, d.plan).c_str());
+    const std::string trace = planning::format_plan(domain, d.plan);
+    std::printf("call %d (%.3f ms):\n%s", d.call, d.latency_ms, trace.c_str());
+    std::string outcome;
     if (d.executed) {
       const char* st = d.macro.status == envs::MacroStatus::kOk        ? "ok"
                        : d.macro.status == envs::MacroStatus::kBadGoal ? "Bad Goal"
                                                                        : "Controller failure";
-      std::printf("  controller: %s, %d primitive actions%s%s\n", st, d.macro.primitive_actions,
-                  d.macro.detail.empty() ? "" : ": ", d.macro.detail.c_str());
+      outcome = fmt::format("controller: {}, {} primitive actions{}{}", st,
+                            d.macro.primitive_actions, d.macro.detail.empty() ? "" : ": ",
+                            d.macro.detail);
+      std::printf("  %s\n", outcome.c_str());
+    } else {
+      outcome = fmt::format("planner: {}", planning::plan_status_name(d.plan.status));
+    }
+    if (html) {
+      viz::ViewCall c{fmt::format("call {} ({:.3f} ms)", d.call, d.latency_ms), trace, outcome, ""};
+      if (!planner.crops.rgb.empty() && frame_status.ok()) {
+        c.image = fmt::format("crops_{:03d}.png", d.call);
+        frame_status = viz::write_png(planner.crops, frames / c.image);
+      }
+      view.calls.push_back(std::move(c));
     }
   };
   const auto r = eval::run_episode(env, planner, eo);
@@ -142,6 +185,22 @@ int cmd_plan(const Context& ctx) {
     if (!st.ok()) return report_error("plan", st.error(), kExitFailure);
     std::printf("wrote %d frames and episode.gif to %s\n", static_cast<int>(images.size()),
                 frames.string().c_str());
+  }
+  if (html) {
+    view.title = fmt::format("{}  seed {}  trial {}  planner {}", *task, *seed, *trial,
+                             planner.name());
+    view.summary = fmt::format("outcome {}{}{}: {} planner calls, {} macros, {} primitive actions, "
+                               "subgoal completion {:.2f}",
+                               eval::outcome_name(r.outcome), r.detail.empty() ? "" : ": ",
+                               r.detail, r.planner_calls, r.macros, r.primitive_actions,
+                               r.subgoal_completion);
+    view.header = fmt::format("instance {} ({} rejected)\ngoal {}", inst->seed, inst->rejected,
+                              symbolic::format_goal(domain, *goal));
+    const auto page = frames / "index.html";
+    if (auto st = write_file_atomic(page, viz::episode_view_html(view)); !st.ok()) {
+      return report_error("plan", st.error(), kExitFailure);
+    }
+    std::printf("wrote %s\n", page.string().c_str());
   }
   return kExitOk;
 }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.h"
+#include "crop_sheet.h"
 #include "flags.h"
 #include "rpn/envs/expert.h"
 #include "rpn/symbolic/goal_text.h"
@@ -23,30 +24,6 @@ std::string atoms_text(const symbolic::Domain& d, const std::vector<symbolic::At
   std::string s;
   for (const auto& a : atoms) s += (s.empty() ? "" : " & ") + symbolic::format_atom(d, a);
   return s;
-}
-
-// Image-crop observations (kitchen: N x 24 x 24 x 3) as a labelled contact sheet, x4, 6 columns.
-bool is_crop_observation(const envs::Observation& obs) {
-  return obs.shape.size() == 4 && obs.shape[3] == 3 && obs.shape[1] > 0 && obs.shape[2] > 0;
-}
-
-Image contact_sheet(const envs::Observation& obs, const symbolic::Domain& d) {
-  const int n = static_cast<int>(obs.shape[0]), h = static_cast<int>(obs.shape[1]),
-            w = static_cast<int>(obs.shape[2]);
-  std::vector<Image> cells;
-  for (int i = 0; i < n; ++i) {
-    Image crop(w, h);
-    const size_t off = static_cast<size_t>(i) * h * w * 3;
-    std::copy(obs.data.begin() + static_cast<std::ptrdiff_t>(off),
-              obs.data.begin() + static_cast<std::ptrdiff_t>(off + static_cast<size_t>(h) * w * 3),
-              crop.rgb.begin());
-    const Image big = viz::scale_nearest(crop, 4);
-    Image cell = viz::filled(big.width, big.height + 12, viz::kWhite);
-    viz::blit(cell, big, 0, 12);
-    viz::draw_text(cell, 1, 2, d.object(i).name, viz::kBlack);
-    cells.push_back(std::move(cell));
-  }
-  return viz::tile(cells, 6, 4);
 }
 
 // "scene.png" -> "scene-crops.png" / "scene.gif".

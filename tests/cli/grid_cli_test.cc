@@ -74,3 +74,51 @@ TEST(GridCli, RenderInputErrors) {
 
 }  // namespace
 }  // namespace rpn::testing
+
+namespace rpn::testing {
+namespace {
+
+// rpn plan --html: the viewer page names every frame it shows, each file exists, and there is
+// one call entry per planner call, whose outcome lines match the printed trace.
+TEST(GridCli, PlanHtmlWritesAViewerOfEveryFrame) {
+  TempDir dir;
+  const auto html = dir / "viewer";
+  const auto r = run_rpn(
+      {"plan", "--planner", "oracle", "--task", "doorkey-d2", "--seed", "0", "--html", html.string()},
+      dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string page = slurp(html / "index.html");
+  ASSERT_FALSE(page.empty());
+  int frames = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(html)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("step_", 0) != 0) continue;
+    ++frames;
+    EXPECT_NE(page.find("\"image\":\"" + name + "\""), std::string::npos) << name;
+  }
+  EXPECT_GT(frames, 5);
+  size_t calls = 0;
+  for (size_t at = page.find("\"title\":\"call "); at != std::string::npos;
+       at = page.find("\"title\":\"call ", at + 1)) {
+    ++calls;
+  }
+  const size_t printed = [&] {
+    size_t n = 0;
+    for (size_t at = r.out.find("\ncall "); at != std::string::npos;
+         at = r.out.find("\ncall ", at + 1)) {
+      ++n;
+    }
+    return n;
+  }();
+  EXPECT_EQ(calls, printed);
+  EXPECT_GT(calls, 0u);
+  // --frames elsewhere conflicts.
+  const auto bad = run_rpn({"plan", "--planner", "oracle", "--task", "doorkey-d2", "--html",
+                            html.string(), "--frames", (dir / "other").string()},
+                           dir);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(is_one_line(bad.err)) << bad.err;
+}
+
+}  // namespace
+}  // namespace rpn::testing

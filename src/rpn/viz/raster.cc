@@ -234,4 +234,20 @@ TextSize text_size(std::string_view text, int scale) {
   return {width, ((lines - 1) * kLineAdvance + kGlyphHeight) * scale};
 }
 
+Image crop_sheet(const uint8_t* data, int n, int h, int w, const std::vector<std::string>& names) {
+  std::vector<Image> cells;
+  for (int i = 0; i < n; ++i) {
+    Image crop(w, h);
+    const size_t bytes = static_cast<size_t>(h) * static_cast<size_t>(w) * 3;
+    std::copy(data + static_cast<size_t>(i) * bytes, data + static_cast<size_t>(i + 1) * bytes,
+              crop.rgb.begin());
+    const Image big = scale_nearest(crop, 4);
+    Image cell = filled(big.width, big.height + 12, kWhite);
+    blit(cell, big, 0, 12);
+    if (static_cast<size_t>(i) < names.size()) draw_text(cell, 1, 2, names[size_t(i)], kBlack);
+    cells.push_back(std::move(cell));
+  }
+  return tile(cells, 6, 4);
+}
+
 }  // namespace rpn::viz

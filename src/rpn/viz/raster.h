@@ -4,6 +4,7 @@
 // border; nothing allocates except the functions returning a new Image.
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -49,6 +50,10 @@ inline constexpr int kLineAdvance = 8;
 
 // Draws `text` with its top-left at (x, y), scaled by `scale` (>= 1), clipped.
 void draw_text(Image& image, int x, int y, std::string_view text, Rgb colour, int scale = 1);
+
+// A labelled contact sheet of n image crops (h x w x 3 each, row-major, back to back in `data`):
+// each crop scaled x4 under its name, 6 columns (kitchen observations: rpn render, rpn plan).
+Image crop_sheet(const uint8_t* data, int n, int h, int w, const std::vector<std::string>& names);
 // The size draw_text covers (the widest line; 0 x 0 for empty text).
 struct TextSize {
   int width = 0;
