@@ -44,17 +44,20 @@ struct Shard {
   std::string config;  // generator_config of the shard file
 };
 
-std::string shard_config(const GenerateOptions& o, const Shard& s) {
+std::string shard_config(const GenerateOptions& o, const Shard& s, int generator_version) {
   nlohmann::json j = {{"task", o.task},       {"seed", o.seed},           {"first_demo", s.first},
                       {"num_demos", s.count}, {"max_tries", o.max_tries}, {"shard", s.index}};
   if (o.teleport) j["teleport"] = true;
+  if (generator_version != 1) j["generator_version"] = generator_version;  // 1: as before D-14
   return j.dump();
 }
 
 // The merged file's generator_config also names the domain's entities and predicates; the
 // writer stores them as the entity_names / predicate_names attributes (docs/data-format.md).
-std::string dataset_config(const GenerateOptions& o, const symbolic::Domain& domain) {
+std::string dataset_config(const GenerateOptions& o, const symbolic::Domain& domain,
+                           int generator_version) {
   nlohmann::json j = {{"task", o.task},
+                      {"generator_version", generator_version},
                       {"demos", o.demos},
                       {"seed", o.seed},
                       {"shard_size", o.shard_size},
@@ -162,6 +165,7 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
   const DatasetInfo base = task_info(**first_env, o);
   // Kept apart: the env itself moves into a worker below.
   const symbolic::DomainPtr domain = (*first_env)->domain();
+  const int generator_version = (*first_env)->task().generator_version;
 
   // Fixed shards; finished ones from an earlier run are kept.
   std::vector<Shard> shards;
@@ -171,7 +175,7 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
     s.first = first;
     s.count = std::min<int64_t>(o.shard_size, o.demos - first);
     s.path = parts / fmt::format("shard-{:05d}.h5", k);
-    s.config = shard_config(o, s);
+    s.config = shard_config(o, s, generator_version);
     shards.push_back(std::move(s));
   }
   Progress progress("generate", o.demos, o.quiet);
@@ -238,7 +242,7 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
     total += *z;
   }
   DatasetInfo info = base;
-  info.generator_config = dataset_config(o, *domain);
+  info.generator_config = dataset_config(o, *domain, generator_version);
   std::unique_ptr<DatasetWriter> writer;
   Dataset d;  // one shard at a time, capacity reused
   for (const Shard& s : shards) {

@@ -65,6 +65,10 @@ struct TaskInfo {
   std::string domain;       // "doorkey", "roomgoal", "kitchen"
   std::string description;  // one line for `rpn list`
   int max_planner_calls = 100;  // episode limit (G4: grid 100; K7: kitchen 10 x I)
+  // What a seed generates (docs/decisions.md D-14): bumped whenever a change to the env, its
+  // expert or its controllers changes the demonstrations of some seed. Recorded in datasets and
+  // shard and stage configs, so work of an older generator is redone, not reused.
+  int generator_version = 1;
 };
 
 class Env {

@@ -41,6 +41,10 @@ Result<json> run_data_stage(StageCache& cache, const envs::TaskRegistry& registr
                  {"shard_size", kShardSize},
                  {"format_version", data::kFormatVersion}};
   if (d.teleport) config["teleport"] = true;
+  // Absent for version 1, so the records of earlier runs stay valid (D-14).
+  if (const envs::TaskInfo* t = registry.find(d.task); t && t->generator_version != 1) {
+    config["generator_version"] = t->generator_version;
+  }
   auto info =
       cache.run({fmt::format("data {}", d.key), out, {out}, config, {}}, [&]() -> Result<json> {
         std::error_code ec;

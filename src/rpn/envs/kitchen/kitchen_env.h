@@ -43,6 +43,9 @@ struct KitchenEnvOptions {
   Status validate() const;
 };
 
+// TaskInfo::generator_version of every kitchen task: 1 up to the placement fixes K-14/K-15.
+inline constexpr int kKitchenGeneratorVersion = 1;
+
 class KitchenEnv final : public Env {
  public:
   static Result<std::unique_ptr<KitchenEnv>> create(KitchenEnvOptions options);

@@ -24,6 +24,7 @@ void add_task(TaskRegistry& registry, const KitchenTaskSpec& spec) {
                 "meals",
                 spec.ingredients, spec.dishes, spec.max_per_dish, meals);
   info.max_planner_calls = 10 * spec.ingredients;
+  info.generator_version = kKitchenGeneratorVersion;
   registry.add(info, [options]() -> Result<std::unique_ptr<Env>> {
     auto env = KitchenEnv::create(options);
     if (!env.ok()) return env.error();
