@@ -17,7 +17,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kOnTolerance = 0.01;      // m: |base z - support top| (kitchen.md 2.2)
 constexpr double kPlaceClearance = 0.001;  // m above the support's AABB top (1.3, 3.3)
 constexpr double kLift = 0.1;              // m: approach height and the hover after a pick (3.3)
-// With motion planning, approach heights tried in order when the 0.1 m one is blocked (K-8).
+// Approach heights tried in order when the 0.1 m one is blocked (K-8; with teleport too, K-17).
 constexpr double kPlannedLifts[] = {0.1, 0.2, 0.3};
 constexpr int kPick = 1, kPlace = 2, kActivate = 3;
 
@@ -50,15 +50,21 @@ Pose pose_for_aabb_center(const CollisionWorld& w, ObjectId o, double yaw, const
   return Pose{center - local.center(), yaw};
 }
 
-// The four top grasps of body `o` at its current pose, in the reference's order: the top
-// centre of its local AABB, the gripper yawed by pi/2, 3pi/2, 0 and pi from the body (3.3).
-std::array<Pose, 4> top_grasps(const CollisionWorld& w, ObjectId o) {
+// Top grasps of body `o` at its current pose, all at the top centre of its local AABB: first the
+// reference's four, the gripper yawed by pi/2, 3pi/2, 0 and pi from the body (3.3), then six
+// more palm orientations so that every orientation 22.5 degrees apart is tried (the palm box is
+// symmetric under a half turn, so the reference's four give two). A body standing close beside
+// another, e.g. a fruit next to the pan on the stove, can leave room for the palm only at a
+// yaw between the reference's (docs/decisions.md K-16).
+constexpr size_t kNumGrasps = 10;
+std::array<Pose, kNumGrasps> top_grasps(const CollisionWorld& w, ObjectId o) {
   const Pose body = w.pose(o);
   const Aabb local = w.aabb_at(o, Pose{});
   const Vec3 pos = body.apply(Vec3{local.center().x, local.center().y, local.hi.z});
-  std::array<Pose, 4> g;
-  const double rz[] = {kPi / 2, 3 * kPi / 2, 0.0, kPi};
-  for (size_t k = 0; k < 4; ++k) g[k] = Pose{pos, wrap(body.yaw + rz[k])};
+  std::array<Pose, kNumGrasps> g;
+  const double rz[kNumGrasps] = {kPi / 2,     3 * kPi / 2, 0.0,         kPi,         kPi / 4,
+                                 3 * kPi / 4, kPi / 8,     3 * kPi / 8, 5 * kPi / 8, 7 * kPi / 8};
+  for (size_t k = 0; k < kNumGrasps; ++k) g[k] = Pose{pos, wrap(body.yaw + rz[k])};
   return g;
 }
 
@@ -535,8 +541,8 @@ MacroOutcome KitchenEnv::do_pick(ObjectId target, const BeforeActionHook& hook, 
   const MotionQuery free_query{
       .start = saved_gripper, .goal = {}, .held = {}, .held_in_ee = {}, .ignore = {target}};
   std::string why;  // the reason the last grasp failed
-  const std::span<const double> lifts = options_.teleport ? std::span<const double>(&kLift, 1)
-                                                          : std::span<const double>(kPlannedLifts);
+  // Teleport tries the same heights (K-17): only the motions are skipped, not the checks.
+  const std::span<const double> lifts(kPlannedLifts);
   for (const Pose& grasp : top_grasps(w, target)) {
     const Vec3 grasp_pos = grasp.position;
     // The body in the end-effector frame.
@@ -604,7 +610,8 @@ MacroOutcome KitchenEnv::do_pick(ObjectId target, const BeforeActionHook& hook, 
     if (auto v = check_after_action(); !v.empty()) return fail(v);
     return out;
   }
-  return fail(fmt::format("pick({}): no grasp of 4 works (last: {})", oname(target), why));
+  return fail(
+      fmt::format("pick({}): no grasp of {} works (last: {})", oname(target), kNumGrasps, why));
 }
 
 MacroOutcome KitchenEnv::do_place(ObjectId target, ObjectId surface, const BeforeActionHook& hook,
@@ -676,16 +683,22 @@ MacroOutcome KitchenEnv::do_place(ObjectId target, ObjectId surface, const Befor
                                           derive_seed(scene_seed_, "kitchen-motion",
                                                       static_cast<uint64_t>(motion_queries_++)));
             placed = plan.ok();
+            MotionPlan down;
             if (placed) {
               holding.start = approach;
               holding.goal = ee;
-              const auto down = plan_motion(w, holding, options_.planner,
-                                            derive_seed(scene_seed_, "kitchen-motion",
-                                                        static_cast<uint64_t>(motion_queries_++)));
+              down = plan_motion(w, holding, options_.planner,
+                                 derive_seed(scene_seed_, "kitchen-motion",
+                                             static_cast<uint64_t>(motion_queries_++)));
               placed = down.ok();
             }
             w.set_pose(target, pose);
-            placed = placed && segment_free(w, empty_hand, ee, approach, options_.planner);
+            // The empty hand retreats straight up or, when that is blocked (a planned descent
+            // that slid the body in beside the pot's load), back along the descent, as the
+            // reference's place goes down holding and up empty on one path (3.3, K-16). The
+            // hand alone is free wherever hand and body were; the path is checked anyway.
+            placed = placed && (segment_free(w, empty_hand, ee, approach, options_.planner) ||
+                                path_free(w, empty_hand, down.waypoints, options_.planner));
             if (placed) break;
           }
           ok = placed;

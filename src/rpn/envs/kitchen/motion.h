@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,8 @@ namespace rpn::envs::kitchen {
 
 struct MotionPlannerOptions {
   int max_iterations = 3000;    // RRT-Connect iterations per query (deterministic budget)
-  double time_budget_s = 2.0;   // wall-time cap per query, s (never reached in normal runs)
+  double time_budget_s = 30.0;  // wall-time cap per query, s (a safety net, K-7: if it fires,
+                                // the result depends on the machine's load)
   double resolution_m = 0.01;   // collision-check spacing along a segment, m (yaw: 0.1 m/rad)
   Vec3 lower{-1.0, -1.0, 0.0};  // workspace bounds of the end effector, m
   Vec3 upper{1.0, 1.0, 1.2};
@@ -57,6 +59,10 @@ bool config_free(CollisionWorld& world, const MotionQuery& q, const Pose& ee);
 // Whether the straight segment a -> b is collision-free at the options' resolution.
 bool segment_free(CollisionWorld& world, const MotionQuery& q, const Pose& a, const Pose& b,
                   const MotionPlannerOptions& options);
+
+// Whether every segment of the polyline `waypoints` is collision-free (segment_free each).
+bool path_free(CollisionWorld& world, const MotionQuery& q, std::span<const Pose> waypoints,
+               const MotionPlannerOptions& options);
 
 // Plans a collision-free path. The world's gripper and held-body poses are restored afterwards.
 MotionPlan plan_motion(CollisionWorld& world, const MotionQuery& query,
