@@ -43,8 +43,9 @@ struct KitchenEnvOptions {
   Status validate() const;
 };
 
-// TaskInfo::generator_version of every kitchen task: 1 up to the placement fixes K-14/K-15.
-inline constexpr int kKitchenGeneratorVersion = 1;
+// TaskInfo::generator_version of every kitchen task (D-14): 1 through K-15, 2 from the grasp,
+// retreat and teleport-lift changes K-16 / K-17.
+inline constexpr int kKitchenGeneratorVersion = 2;
 
 class KitchenEnv final : public Env {
  public:
