@@ -109,6 +109,31 @@ TEST_F(PlannerTest, DepthIsConfigurable) {
   EXPECT_EQ(r.trace.size(), 3u);
 }
 
+// A precondition over the atom limit ends the plan as No Prec without serializing it (E-16).
+TEST_F(PlannerTest, NoPrecWhenThePreconditionIsTooLarge) {
+  auto o = std::make_unique<ScriptedOracle>(d_);
+  o->set_rule("Open(door_red)", "Open(door_green) & Open(door_blue) & !Locked(door_red)", 0.0f);
+  auto* oracle = o.get();
+  RegressionPlanner::Config c;
+  c.options.max_precondition_atoms = 2;
+  auto p = RegressionPlanner::create(std::move(o), c);
+  ASSERT_TRUE(p.ok());
+  auto r = (*p)->plan_observed(g("Open(door_red)"));
+  EXPECT_EQ(r.status, PlanStatus::kNoPrec);
+  EXPECT_EQ(r.detail, "precondition of 3 atoms at depth 0 (limit 2)");
+  EXPECT_EQ(r.trace.size(), 1u);
+  EXPECT_EQ(oracle->regress_calls, 1);
+  // At the limit it regresses as before.
+  auto o3 = std::make_unique<ScriptedOracle>(d_);
+  o3->set_rule("Open(door_red)", "Open(door_green) & Open(door_blue) & !Locked(door_red)", 0.0f);
+  c.options.max_precondition_atoms = 3;
+  auto p3 = RegressionPlanner::create(std::move(o3), c);
+  ASSERT_TRUE(p3.ok());
+  EXPECT_GT((*p3)->plan_observed(g("Open(door_red)")).trace.size(), 1u);
+  c.options.max_precondition_atoms = 0;
+  EXPECT_FALSE(RegressionPlanner::create(std::make_unique<ScriptedOracle>(d_), c).ok());
+}
+
 TEST_F(PlannerTest, FocusHeadReplacesSerialization) {
   auto o = std::make_unique<ScriptedOracle>(d_);
   o->focus_rules[g("Open(door_red) & Open(door_blue)")] = g("Open(door_blue)");

@@ -10,6 +10,10 @@ Status PlanOptions::validate() const {
   if (max_depth < 1 || max_depth > 1000) {
     return Error{fmt::format("max depth {} is not in [1, 1000]", max_depth)};
   }
+  if (max_precondition_atoms < 1 || max_precondition_atoms > 100000) {
+    return Error{fmt::format("max precondition atoms {} is not in [1, 100000]",
+                             max_precondition_atoms)};
+  }
   if (!(reachable_threshold > 0.0f && reachable_threshold < 1.0f)) {
     return Error{fmt::format("reachable threshold {} is not in (0, 1)", reachable_threshold)};
   }
@@ -84,7 +88,13 @@ PlanResult RegressionPlanner::plan_observed(const symbolic::Goal& goal) {
       result.subgoal = round.focus;
       return result;
     }
-    // 5. Otherwise regress to the precondition.
+    // 5. Otherwise regress to the precondition, unless it is too large to serialize.
+    if (static_cast<int>(round.precondition.size()) > opt.max_precondition_atoms) {
+      result.status = PlanStatus::kNoPrec;
+      result.detail = fmt::format("precondition of {} atoms at depth {} (limit {})",
+                                  round.precondition.size(), depth, opt.max_precondition_atoms);
+      return result;
+    }
     curr = round.precondition;
   }
   result.status = PlanStatus::kMaxIter;

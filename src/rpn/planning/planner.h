@@ -27,6 +27,10 @@ namespace rpn::planning {
 struct PlanOptions {
   int max_depth = 10;                // M (L6): rounds of serialize + reachable; in [1, 1000]
   float reachable_threshold = 0.5f;  // reachable iff p > threshold (L6); in (0, 1)
+  // A predicted precondition with more atoms ends the plan as No Prec (E-16): serializing K atoms
+  // costs K^2 dependency predictions, and an untrained network predicts hundreds. The largest
+  // real goal (kitchen I=6, D=3) has 15. In [1, 100000].
+  int max_precondition_atoms = 100;
   SerializeOptions serialize;        // satisfied / dependency thresholds, paper or reference
   Status validate() const;
 };
