@@ -32,9 +32,10 @@ Status ReproduceOptions::validate() const {
   }
   if (workers < 1 || workers > 64)
     return Error{fmt::format("--workers {}: must be in 1..64", workers)};
-  if (seed > (uint64_t{1} << 62)) return Error{fmt::format("--seed {}: must be < 2^62", seed)};
   if (paper.empty()) return Error{"the paper numbers file is required"};
   if (train_stop_after < 0) return Error{"train_stop_after: must be >= 0"};
+  if (train_jobs < 0 || train_jobs > 64)
+    return Error{fmt::format("--train-jobs {}: must be in 0..64", train_jobs)};
   return ok_status();
 }
 
@@ -129,6 +130,7 @@ Status Pipeline::data_stages() {
 }
 
 Status Pipeline::train_stages() {
+  std::vector<TrainStage> stages;
   for (const auto& d : kDomains) {
     for (const auto& p : learned_planners()) {
       TrainStage s;
@@ -138,11 +140,12 @@ Status Pipeline::train_stages() {
       s.domain = d.name;
       s.train = data_info_.at(fmt::format("{}-train", d.name));
       s.val = data_info_.at(fmt::format("{}-val", d.name));
-      auto r = run_train_stage(cache_, o_, train_data_, s);
-      if (!r.ok()) return r.error();
-      model_info_[s.dir] = *r;
+      stages.push_back(std::move(s));
     }
   }
+  auto r = run_train_stages(cache_, o_, train_data_, stages);
+  if (!r.ok()) return r.error();
+  model_info_ = std::move(*r);
   train_data_.clear();  // free the episodes before evaluating
   return ok_status();
 }

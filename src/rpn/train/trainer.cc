@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <malloc.h>
+#include <unistd.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -168,6 +169,22 @@ bool tune_allocator_for_training() {
   return no_mmap && no_trim && top_pad;
 }
 
+SharedHeap::SharedHeap() {
+  // Threads other than the main one get their own arenas, which glibc always grows by mmap
+  // (heaps of 64 MiB, larger blocks mmapped directly), so two trainings on two threads faulted
+  // their buffers in afresh every step (29 % system time, R-13). With one arena every thread
+  // started from now on allocates from the tuned sbrk heap.
+  tune_allocator_for_training();
+  mallopt(M_ARENA_MAX, 1);
+}
+
+SharedHeap::~SharedHeap() {
+  // glibc's default limit (8 arenas per core on 64-bit) for the threads started later, e.g.
+  // evaluation workers, which allocate often and would contend for one arena.
+  const long cores = std::max(1L, sysconf(_SC_NPROCESSORS_ONLN));
+  mallopt(M_ARENA_MAX, static_cast<int>(8 * cores));
+}
+
 Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& inputs) {
   RPN_RETURN_IF_ERROR(options.validate());
   tune_allocator_for_training();
@@ -302,7 +319,9 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
       models::BatchLoader loader(*train_set, std::move(order), options.batch_size,
                                  derive_seed(options.seed, "train", static_cast<uint64_t>(epoch)),
                                  options.workers);
-      Progress progress(fmt::format("epoch {}/{}", epoch, options.epochs), loader.num_batches(),
+      Progress progress(fmt::format("{}{}epoch {}/{}", options.label, options.label.empty() ? "" : " ",
+                                    epoch, options.epochs),
+                        loader.num_batches(),
                         options.quiet);
       while (auto batch = loader.next()) {
         auto out = net->forward(*batch);

@@ -51,6 +51,7 @@ struct TrainOptions {
   int stop_after = 0;           // > 0: stop after this many epochs in this call (tests, resume)
   std::vector<int> hidden;      // override the default hidden widths (empty = default)
   bool quiet = false;           // no progress bar
+  std::string label;            // progress-bar prefix ("kitchen-rpn"); display only, not recorded
   Sampler sampler = Sampler::kAuto;  // training order (validation is always in file order)
 
   // One line naming the bad field.
@@ -91,5 +92,17 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
 // grid step (docs/decisions.md T-8, TF-2). Process-wide; called by train_model and `rpn bench
 // train`. Returns whether glibc accepted every setting.
 bool tune_allocator_for_training();
+
+// While alive, threads started after its construction allocate from the main heap tuned above
+// (one malloc arena); other arenas always grow by mmap, so trainings on threads of their own
+// re-faulted their buffers every step (docs/decisions.md R-13). Construct before starting
+// parallel training threads, destroy after joining them.
+class SharedHeap {
+ public:
+  SharedHeap();
+  ~SharedHeap();
+  SharedHeap(const SharedHeap&) = delete;
+  SharedHeap& operator=(const SharedHeap&) = delete;
+};
 
 }  // namespace rpn::train

@@ -43,6 +43,10 @@ struct KitchenEnvOptions {
   Status validate() const;
 };
 
+// TaskInfo::generator_version of every kitchen task (D-14): 1 through K-15, 2 from the grasp,
+// retreat and teleport-lift changes K-16 / K-17.
+inline constexpr int kKitchenGeneratorVersion = 2;
+
 class KitchenEnv final : public Env {
  public:
   static Result<std::unique_ptr<KitchenEnv>> create(KitchenEnvOptions options);
