@@ -118,11 +118,11 @@ int bench_train(const Context& ctx) {
               "steps/s", "ms/step", "sharing", "params", "RSS MiB");
 
   for (auto kind : kinds) {
-    torch::manual_seed(derive_seed(static_cast<uint64_t>(*seed), "init", 0));
     auto config =
         models::default_model_config(kind, domain, task, info.num_objects, info.num_entities,
                                      info.num_predicates, set->observation_shape());
-    models::PlannerNet net(config);
+    models::PlannerNet net =
+        models::make_planner_net(config, derive_seed(static_cast<uint64_t>(*seed), "init", 0));
     net->train();
     train::FlatAdam opt(*net, train::AdamOptions{});
     int64_t params = 0;

@@ -302,7 +302,7 @@ Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,
   // Parameters: exactly the model's names and shapes.
   LoadedModel out;
   out.meta = *meta;
-  out.net = PlannerNet(meta->model);
+  out.net = make_planner_net(meta->model, std::nullopt);
   {
     torch::NoGradGuard no_grad;
     size_t matched = 0;

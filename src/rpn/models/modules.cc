@@ -1,9 +1,12 @@
 #include "rpn/models/modules.h"
 
+#include <mutex>
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <torch/nn/functional/activation.h>
 #include <torch/nn/functional/pooling.h>
+#include <torch/utils.h>
 
 #include "rpn/base/check.h"
 #include "rpn/models/batch.h"
@@ -338,6 +341,13 @@ Outputs PlannerNetImpl::forward(const Batch& batch) {
       break;
   }
   return out;
+}
+
+PlannerNet make_planner_net(const ModelConfig& config, std::optional<uint64_t> seed) {
+  static std::mutex mu;
+  std::lock_guard<std::mutex> lock(mu);
+  if (seed) torch::manual_seed(*seed);
+  return PlannerNet(config);
 }
 
 }  // namespace rpn::models

@@ -11,6 +11,7 @@
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/pimpl.h>
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -194,5 +195,12 @@ class PlannerNetImpl : public torch::nn::Module {
   AtomHead satisfied_{nullptr}, dependency_{nullptr};
 };
 TORCH_MODULE(PlannerNet);
+
+// A PlannerNet with libtorch's default initialisation drawn from its one global generator, seeded
+// with `seed` first. Every construction goes through a process-wide lock, so models built on
+// several threads at once (parallel trainings, docs/decisions.md R-13) get exactly the weights of
+// a construction alone; without `seed` (weights about to be loaded) the lock still keeps its
+// draws out of a seeded construction.
+PlannerNet make_planner_net(const ModelConfig& config, std::optional<uint64_t> seed);
 
 }  // namespace rpn::models

@@ -272,8 +272,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
   if (ec) return Error{fmt::format("--out {}: cannot create: {}", dir.string(), ec.message())};
 
   // Model (libtorch default init from a derived seed) and optimizer.
-  torch::manual_seed(derive_seed(options.seed, "init", 0));
-  models::PlannerNet net(config);
+  models::PlannerNet net = models::make_planner_net(config, derive_seed(options.seed, "init", 0));
   if (resumed) {
     torch::NoGradGuard no_grad;
     auto src = resumed->net->named_parameters();
