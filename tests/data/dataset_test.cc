@@ -290,7 +290,7 @@ TEST(Dataset, ReadableByH5py) {
 import sys, json, h5py, numpy as np
 f = h5py.File(sys.argv[1], 'r')
 a = f.attrs
-assert a['format_version'] == 2 and a['task'].decode() == 'toy-d3', dict(a)
+assert a['format_version'] == 3 and a['task'].decode() == 'toy-d3', dict(a)
 assert a['E'] == 12 and a['P'] == 5 and a['num_steps'] == {S}
 assert list(a['observation_shape']) == [12, 8]
 assert [x.decode() for x in a['action_names']] == ['left', 'right', 'pickup', 'toggle', 'done']

@@ -124,6 +124,16 @@ TEST(CropTable, ImageFilesStoreEachEpisodesCropsOnceAndRoundTrip) {
   ASSERT_TRUE(r1.ok()) << r1.error().message;
   EXPECT_EQ(content_hash(*r1), content_hash(d));
   EXPECT_EQ(r1->info.format_version, kFormatVersion);  // in memory: the current layout
+  // A format-2 file (crop table, no name or layout attributes) reads to the same dataset too.
+  Dataset two = d;
+  two.info.format_version = 2;
+  ASSERT_TRUE(write_dataset(tmp / "v2.h5", two).ok());
+  auto info2 = read_dataset_info(tmp / "v2.h5");
+  ASSERT_TRUE(info2.ok());
+  EXPECT_EQ(info2->format_version, 2);
+  auto r2 = read_dataset(tmp / "v2.h5");
+  ASSERT_TRUE(r2.ok()) << r2.error().message;
+  EXPECT_EQ(content_hash(*r2), content_hash(d));
 }
 
 TEST(StepStore, StreamedEqualsInMemoryForImagesGridRowsAndFormatOne) {

@@ -629,13 +629,15 @@ struct DatasetWriter::Impl {
     RPN_RETURN_IF_ERROR(attr_scalar<int64_t>(root, "num_goal_atoms", total.goal_atoms));
     const bool images = crop_layout();
     if (images) RPN_RETURN_IF_ERROR(attr_scalar<int64_t>(root, "num_crops", total.crops));
-    // Self-describing files (docs/data-format.md "Names, columns and units"): names and layout.
-    const DatasetNames names = dataset_names(info);
-    if (!names.entities.empty()) {
-      RPN_RETURN_IF_ERROR(attr_strings(root, "entity_names", names.entities, false));
-      RPN_RETURN_IF_ERROR(attr_strings(root, "predicate_names", names.predicates, false));
+    // Self-describing files, format 3 (docs/data-format.md "Names, columns and units").
+    if (info.format_version >= 3) {
+      const DatasetNames names = dataset_names(info);
+      if (!names.entities.empty()) {
+        RPN_RETURN_IF_ERROR(attr_strings(root, "entity_names", names.entities, false));
+        RPN_RETURN_IF_ERROR(attr_strings(root, "predicate_names", names.predicates, false));
+      }
+      RPN_RETURN_IF_ERROR(attr_string(root, "layout", dataset_layout_json(info, extras)));
     }
-    RPN_RETURN_IF_ERROR(attr_string(root, "layout", dataset_layout_json(info, extras)));
 
     const hsize_t NE = static_cast<hsize_t>(total.episodes), S = static_cast<hsize_t>(total.steps);
     const hsize_t TL = static_cast<hsize_t>(total.levels);

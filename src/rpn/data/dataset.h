@@ -25,7 +25,7 @@ namespace rpn::data {
 
 // Bumped whenever the on-disk layout changes. Version 2 stores image observations as a per-episode
 // crop table (docs/data-format.md); readers accept versions 1 and 2 and reject others.
-inline constexpr int kFormatVersion = 2;
+inline constexpr int kFormatVersion = 3;
 inline constexpr int kOldestReadableFormatVersion = 1;
 
 // Per-dataset metadata (HDF5 attributes of the root group).
