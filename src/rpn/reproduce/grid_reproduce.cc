@@ -132,16 +132,7 @@ Status Pipeline::data_stages() {
 Status Pipeline::train_stages() {
   std::vector<TrainStage> stages;
   for (const auto& d : kDomains) {
-    for (const auto& p : learned_planners()) {
-      TrainStage s;
-      s.name = fmt::format("train {} {}", d.name, p);
-      s.dir = fmt::format("{}-{}", d.name, p);
-      s.kind = p;
-      s.domain = d.name;
-      s.train = data_info_.at(fmt::format("{}-train", d.name));
-      s.val = data_info_.at(fmt::format("{}-val", d.name));
-      stages.push_back(std::move(s));
-    }
+    for (const auto& p : learned_planners()) stages.push_back(TrainStage::of(d.name, p, data_info_));
   }
   auto r = run_train_stages(cache_, o_, train_data_, stages);
   if (!r.ok()) return r.error();

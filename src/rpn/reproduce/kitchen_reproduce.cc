@@ -134,14 +134,7 @@ Status KitchenPipeline::train_stages() {
   // longest ones start together and the quick E2E fills the end.
   std::vector<TrainStage> stages;
   for (const std::string p : {"rpn", "rp-only", "ss-only", "e2e"}) {
-    TrainStage s;
-    s.name = fmt::format("train kitchen {}", p);
-    s.dir = fmt::format("kitchen-{}", p);
-    s.kind = p;
-    s.domain = "kitchen";
-    s.train = data_info_.at("kitchen-train");
-    s.val = data_info_.at("kitchen-val");
-    stages.push_back(std::move(s));
+    stages.push_back(TrainStage::of("kitchen", p, data_info_));
   }
   auto r = run_train_stages(cache_, o_, train_data_, stages);
   if (!r.ok()) return r.error();

@@ -180,6 +180,18 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
   return info;
 }
 
+TrainStage TrainStage::of(const std::string& domain, const std::string& kind,
+                          const std::map<std::string, json>& data) {
+  TrainStage s;
+  s.name = fmt::format("train {} {}", domain, kind);
+  s.dir = fmt::format("{}-{}", domain, kind);
+  s.kind = kind;
+  s.domain = domain;
+  s.train = data.at(domain + "-train");
+  s.val = data.at(domain + "-val");
+  return s;
+}
+
 Result<std::map<std::string, json>> run_train_stages(StageCache& cache,
                                                      const ReproduceOptions& o, TrainData& data,
                                                      const std::vector<TrainStage>& stages) {

@@ -68,6 +68,11 @@ struct TrainStage {
   nlohmann::json train, val;  // data stage infos
   int batch_workers = -1;     // batch-building threads; -1: options.workers - 1
   int threads = 1;            // torch intra-op threads
+
+  // "train <domain> <kind>" into runs/<domain>-<kind>, on the data stages "<domain>-train" and
+  // "<domain>-val" of `data` (stage infos by key).
+  static TrainStage of(const std::string& domain, const std::string& kind,
+                       const std::map<std::string, nlohmann::json>& data);
 };
 
 // Trains into runs/<dir> (best.pt, metrics.jsonl); an interrupted run of the same config resumes
