@@ -88,6 +88,19 @@ TEST(TrainCli, GenerateTrainResumeAndErrors) {
     EXPECT_EQ(r.exit_code, 2) << args[2] << ": " << r.err;
     EXPECT_TRUE(is_one_line(r.err)) << r.err;
   }
+  // Validation data of another task of the same domain: refused, naming both tasks.
+  const auto other = (dir / "v3.h5").string();
+  ASSERT_EQ(run_rpn({"generate", "--task", "doorkey-d3", "--demos", "3", "--seed", "1000000",
+                     "--out", other, "--quiet"},
+                    dir)
+                .exit_code,
+            0);
+  r = run_rpn({"train", "--data", data, "--val", other, "--out", (dir / "t").string()}, dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err)) << r.err;
+  EXPECT_NE(r.err.find("task 'doorkey-d3' differs from the training data's task 'doorkey-d2'"),
+            std::string::npos)
+      << r.err;
   // A truncated dataset file.
   {
     auto bytes = slurp(data);

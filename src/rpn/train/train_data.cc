@@ -45,6 +45,14 @@ Result<TrainInputs> open_train_inputs(const std::filesystem::path& train,
         "validation data: domain '{}' / sizes differ from the training data's (domain '{}')",
         vi.domain, ti.domain)};
   }
+  // best.pt is picked on held-out demonstrations of the training task (T-6), never on another
+  // task's: a validation file of another task is a mix-up, not a choice.
+  if (ti.task != vi.task) {
+    return Error{fmt::format(
+        "validation data: task '{}' differs from the training data's task '{}' (validation must "
+        "hold demonstrations of the training task)",
+        vi.task, ti.task)};
+  }
   if (tr->sha256 == va->sha256) {
     return Error{"validation data: the validation file is the training file"};
   }
