@@ -36,7 +36,7 @@
 #include "rpn/symbolic/goal.h"
 #include "rpn/symbolic/goal_text.h"
 #ifdef RPN_WITH_BULLET
-#include "rpn/envs/kitchen/kitchen_tasks.h"
+#include "rpn/envs/kitchen/task_registration.h"
 #endif
 #ifdef RPN_WITH_TORCH
 #include "rpn/models/predictor.h"

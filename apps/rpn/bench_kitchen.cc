@@ -173,7 +173,7 @@ int bench_kitchen(const Context& ctx) {
   // `rpn generate` run below still pays its own env, GL context and shader compilation.
   envs::kitchen::KitchenEnvOptions o;
   o.task = *spec;
-  o.teleport = true;
+  o.controller.teleport = true;
   auto made = envs::kitchen::KitchenEnv::create(o);
   if (!made.ok()) return report_error("bench kitchen", made.error(), kExitFailure);
   auto& env = **made;

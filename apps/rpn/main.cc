@@ -12,7 +12,7 @@
 #include "rpn/base/provenance.h"
 #include "rpn/envs/grid/grid_tasks.h"
 #ifdef RPN_WITH_BULLET
-#include "rpn/envs/kitchen/kitchen_tasks.h"
+#include "rpn/envs/kitchen/task_registration.h"
 #endif
 #include "rpn/envs/task_registry.h"
 

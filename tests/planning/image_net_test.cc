@@ -32,7 +32,7 @@ std::unique_ptr<envs::kitchen::KitchenEnv> make_kitchen(int ingredients, int dis
   envs::kitchen::KitchenEnvOptions o;
   o.task = envs::kitchen::KitchenTaskSpec{
       .ingredients = ingredients, .dishes = dishes, .max_per_dish = ingredients};
-  o.teleport = true;
+  o.controller.teleport = true;
   auto env = envs::kitchen::KitchenEnv::create(o);
   EXPECT_TRUE(env.ok()) << (env.ok() ? "" : env.error().message);
   return std::move(*env);

@@ -10,7 +10,7 @@
 
 #include "rpn/base/rng.h"
 #include "rpn/envs/expert.h"
-#include "rpn/envs/kitchen/kitchen_tasks.h"
+#include "rpn/envs/kitchen/task_registration.h"
 #include "rpn/eval/episode.h"
 #include "rpn/eval/evaluate.h"
 #include "rpn/planning/ground_truth_oracle.h"

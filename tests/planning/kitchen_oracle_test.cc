@@ -37,7 +37,7 @@ std::string text(const symbolic::Goal& g) {
 std::unique_ptr<KitchenEnv> make_env(int i, int d) {
   KitchenEnvOptions o;
   o.task = KitchenTaskSpec{.ingredients = i, .dishes = d, .max_per_dish = i};
-  o.teleport = true;
+  o.controller.teleport = true;
   auto env = KitchenEnv::create(o);
   if (!env.ok()) throw std::runtime_error(env.error().message);
   return std::move(*env);

@@ -15,7 +15,7 @@
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
 #include "rpn/envs/grid/grid_tasks.h"
-#include "rpn/envs/kitchen/kitchen_tasks.h"
+#include "rpn/envs/kitchen/task_registration.h"
 #include "rpn/reproduce/kitchen_tables.h"
 #include "rpn/reproduce/tables.h"
 

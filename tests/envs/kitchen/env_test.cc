@@ -16,7 +16,7 @@ namespace {
 std::unique_ptr<KitchenEnv> make_env(int i = 3, int d = 2, bool teleport = true) {
   KitchenEnvOptions o;
   o.task = KitchenTaskSpec{.ingredients = i, .dishes = d, .max_per_dish = i};
-  o.teleport = teleport;
+  o.controller.teleport = teleport;
   auto env = KitchenEnv::create(o);
   EXPECT_TRUE(env.ok()) << (env.ok() ? "" : env.error().message);
   return std::move(*env);

@@ -15,7 +15,7 @@ namespace {
 
 std::unique_ptr<KitchenEnv> make_env() {
   KitchenEnvOptions o;
-  o.teleport = true;
+  o.controller.teleport = true;
   auto env = KitchenEnv::create(o);
   EXPECT_TRUE(env.ok());
   return std::move(*env);

@@ -1,7 +1,9 @@
 #pragma once
-// KitchenEnv: Kitchen 3D behind the Env seam (env.h). A kinematic scene in a Bullet collision
-// world, the symbolic rules of kitchen.md 2, pick / place / activate macros for a floating
-// gripper with collision geometry (K3), EGL rendering and 24 x 24 crops (K4).
+// KitchenEnv: Kitchen 3D behind the Env seam (env.h), a thin adapter over the kitchen's rooms:
+// the fixed scene model (objects.h) and task (task_spec.h), the Bullet collision world holding
+// the poses (collision_world.h), the mutable symbolic state and its rules (state.h), the scene
+// sampler (scene_sampler.h), the pick / place / activate controller (controller.h), and EGL
+// rendering with 24 x 24 crops (renderer.h, crops.h).
 //
 // Observation: (18 x 24 x 24 x 3) uint8 crops. Extras: "boxes" (18 x 4) (r1, c1, r2, c2) pixel
 // boxes and "poses" (18 x 7) (x, y, z, qx, qy, qz, qw) body poses.
@@ -14,31 +16,27 @@
 #include <vector>
 
 #include "rpn/base/result.h"
-#include "rpn/base/rng.h"
 #include "rpn/envs/env.h"
+#include "rpn/envs/kitchen/collision_world.h"
+#include "rpn/envs/kitchen/controller.h"
 #include "rpn/envs/kitchen/crops.h"
 #include "rpn/envs/kitchen/kitchen_rules.h"
-#include "rpn/envs/kitchen/motion.h"
 #include "rpn/envs/kitchen/objects.h"
 #include "rpn/envs/kitchen/renderer.h"
-#include "rpn/envs/kitchen/tasks.h"
-#include "rpn/envs/kitchen/world.h"
+#include "rpn/envs/kitchen/state.h"
+#include "rpn/envs/kitchen/task_spec.h"
 
 namespace rpn::envs::kitchen {
 
 struct KitchenEnvOptions {
   KitchenTaskSpec task;
-  // Skip motion planning: grasp and placement poses are still collision-checked, paths are not
-  // (dataset generation, K3). Evaluation plans every motion.
-  bool teleport = false;
-  MotionPlannerOptions planner;
-  int placement_rounds = 100;  // rounds of 10 rings x 10 samples per place (kitchen.md 3.3, K-14)
-  int planned_placements = 5;  // placement candidates tried with motion planning per place
-  int body_attempts = 10;      // initial-scene tries per body (kitchen.md 1.3)
+  // Teleport (dataset generation: grasp and placement poses are still collision-checked, paths
+  // are not; evaluation plans every motion), the motion planner and the placement budgets. A
+  // broken support relation after an action fails the macro as a controller failure, so the
+  // expert's episode is redrawn (the reference's dataset rule).
+  ControllerOptions controller;
+  int body_attempts = 10;      // initial-scene tries per body
   int max_scene_draws = 200;   // scenes drawn per reset before giving up (an internal error)
-  // A broken support relation (kitchen.md 2.3 integrity) after an action fails the macro as a
-  // controller failure, so the expert's episode is redrawn (the reference's dataset rule).
-  bool fail_on_integrity = true;
 
   Status validate() const;
 };
@@ -66,7 +64,7 @@ class KitchenEnv final : public Env {
   MacroOutcome execute(const symbolic::Goal& subgoal,
                        const BeforeActionHook& before_action = {}) override;
 
-  // noop 0, pick 1, place 2, activate 3 (kitchen.md 2.3); noop is the end-of-sequence action.
+  // noop 0, pick 1, place 2, activate 3 (controller.h); noop is the end-of-sequence action.
   std::span<const std::string> action_names() const override;
   int done_action() const override { return 0; }
 
@@ -85,12 +83,14 @@ class KitchenEnv final : public Env {
   int scene_redraws() const { return scene_redraws_; }  // scenes rejected in the last reset
   const CollisionWorld& world() const { return *world_; }
   const KitchenEnvOptions& options() const { return options_; }
-  void set_teleport(bool teleport) override { options_.teleport = teleport; }
-  bool on(ObjectId a, ObjectId b) const { return on_[idx(a)][idx(b)]; }
-  bool flag(ObjectId o, int predicate) const;  // grasped / cooked / cleaned / activated
-  std::optional<ObjectId> held() const { return held_; }
+  void set_teleport(bool teleport) override { options_.controller.teleport = teleport; }
+  const KitchenState& state() const { return state_; }
+  bool on(ObjectId a, ObjectId b) const { return state_.on[idx(a)][idx(b)]; }
+  // grasped / cooked / cleaned / activated
+  bool flag(ObjectId o, int predicate) const { return state_.flag(o, predicate); }
+  std::optional<ObjectId> held() const { return state_.held; }
   // Empty when every body has at most one support; otherwise names the first violation.
-  std::string integrity_violation() const;
+  std::string integrity_violation() const { return state_.integrity_violation(); }
   // The current frame (RGB + id pass) and boxes; rendered once per state.
   const Frame& frame() const;
   std::vector<Box> boxes() const;
@@ -101,25 +101,7 @@ class KitchenEnv final : public Env {
  private:
   explicit KitchenEnv(KitchenEnvOptions options);
   static size_t idx(ObjectId o) { return static_cast<size_t>(o.index); }
-
-  bool sample_scene(Rng& rng);
-  bool place_randomly(ObjectId body, ObjectId surface, Rng& rng, bool region_on_table);
-  void update_predicates();
-  // With `target` at its current pose: it rests on no body but `surface` (on no body at all
-  // without one: a held body) and no body rests on it.
-  bool keeps_supports(ObjectId target, std::optional<ObjectId> surface) const;
-  // With `target` at its current pose on `surface`: every graspable body whose top lies below
-  // target's base and whose xy box overlaps target's (a body it overhangs; `surface` and the
-  // bodies under it apart) keeps a free top grasp with a free approach above it. Moves the
-  // gripper (the caller restores it).
-  bool leaves_graspable(ObjectId target, ObjectId surface);
-  void touch() { ++version_; }
-
-  MacroOutcome do_pick(ObjectId target, const BeforeActionHook& hook, MacroOutcome out);
-  MacroOutcome do_place(ObjectId target, ObjectId surface, const BeforeActionHook& hook,
-                        MacroOutcome out);
-  MacroOutcome do_activate(ObjectId target, const BeforeActionHook& hook, MacroOutcome out);
-  std::string check_after_action() const;
+  void update_crops() const;
 
   KitchenEnvOptions options_;
   TaskInfo info_;
@@ -129,16 +111,9 @@ class KitchenEnv final : public Env {
   int meal_index_ = 0;
   std::array<int, 3> plates_{0, 1, 2};
   int scene_redraws_ = 0;
-  uint64_t scene_seed_ = 0;
-  int motion_queries_ = 0;  // per episode, seeds the planner's streams
+  MotionStreams streams_;  // seeded by the scene seed at every reset
+  KitchenState state_;
 
-  std::array<bool, kNumObjects> grasped_{}, cooked_{}, cleaned_{}, activated_{};
-  std::array<BodyLook::Tint, kNumObjects> tint_{};
-  std::array<std::array<bool, kNumObjects>, kNumObjects> on_{};
-  std::optional<ObjectId> held_;
-  Pose held_in_ee_;
-
-  uint64_t version_ = 0;
   mutable std::unique_ptr<Renderer> renderer_;
   mutable const Frame* frame_ = nullptr;  // owned by renderer_
   mutable uint64_t frame_version_ = ~0ull;
@@ -147,7 +122,6 @@ class KitchenEnv final : public Env {
   mutable std::vector<uint8_t> crops_;
   mutable Cropper cropper_;
   mutable uint64_t crops_version_ = ~0ull;
-  void update_crops() const;
 };
 
 }  // namespace rpn::envs::kitchen

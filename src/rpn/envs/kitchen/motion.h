@@ -14,7 +14,7 @@
 #include "rpn/base/result.h"
 #include "rpn/envs/kitchen/geometry.h"
 #include "rpn/envs/kitchen/objects.h"
-#include "rpn/envs/kitchen/world.h"
+#include "rpn/envs/kitchen/collision_world.h"
 
 namespace rpn::envs::kitchen {
 

@@ -1,4 +1,4 @@
-#include "rpn/envs/kitchen/tasks.h"
+#include "rpn/envs/kitchen/task_spec.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "rpn/envs/kitchen/kitchen_tasks.h"
+#include "rpn/envs/kitchen/task_registration.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "rpn/envs/kitchen/world.h"
+#include "rpn/envs/kitchen/collision_world.h"
 
 #include <btBulletCollisionCommon.h>
 

@@ -1,6 +1,6 @@
 // The Bullet collision world: AABBs with the margin model, contact tests, the gripper.
 
-#include "rpn/envs/kitchen/world.h"
+#include "rpn/envs/kitchen/collision_world.h"
 
 #include <gtest/gtest.h>
 

@@ -1,11 +1,11 @@
 // Kitchen task names, meal enumeration (kitchen.md 5.2) and the expert problem (5.3), with the
 // worked trace of 5.4.
 
-#include "rpn/envs/kitchen/tasks.h"
+#include "rpn/envs/kitchen/task_spec.h"
 
 #include <gtest/gtest.h>
 
-#include "rpn/envs/kitchen/kitchen_tasks.h"
+#include "rpn/envs/kitchen/task_registration.h"
 #include "rpn/symbolic/goal_text.h"
 #include "rpn/symbolic/regression.h"
 
