@@ -70,6 +70,10 @@ int cmd_reproduce(const Context& ctx) {
              "models trained at once, each with max(1, workers / jobs) threads (0: --workers; "
              "results do not depend on it)",
              "0")
+      .value("epochs",
+             "training epochs per model instead of the scale's (0: the scale's); a finished run "
+             "with fewer epochs is extended, not retrained",
+             "0")
       .value("seed", "data / training seed; evaluation seeds seed .. seed + seeds - 1", "0")
       .value("paper", "the paper's numbers (JSON; default configs/paper/<what>.json)")
       .toggle("force", "redo every stage")
@@ -94,6 +98,9 @@ int cmd_reproduce(const Context& ctx) {
   if (!seed.ok()) return report_error("reproduce", seed.error());
   auto jobs = flags->get_int("train-jobs", 0, 64);
   if (!jobs.ok()) return report_error("reproduce", jobs.error());
+  auto epochs = flags->get_int("epochs", 0, 1000);
+  if (!epochs.ok()) return report_error("reproduce", epochs.error());
+  if (*epochs > 0) o.scale.epochs = static_cast<int>(*epochs);
   o.workers = static_cast<int>(*workers);
   o.train_jobs = static_cast<int>(*jobs);
   o.seed = static_cast<uint64_t>(*seed);

@@ -211,6 +211,25 @@ TEST(ReproduceGrid, InterruptedTrainingResumesToTheSameWeights) {
     EXPECT_EQ(*a, *b) << f;
   }
   EXPECT_EQ(resumed.result.table["success"], reference.result.table["success"]);
+
+  // More epochs: the finished 2-epoch runs are extended to 3, not retrained (epochs 1-2
+  // kept), and end with the checkpoints of a run trained for 3 epochs from the start.
+  ReproduceScale three = tiny_scale();
+  three.epochs = 3;
+  PipelineRun extended = run_pipeline(registry, out, three);
+  EXPECT_TRUE(logged(extended, "extended the finished 2-epoch run in runs/doorkey-e2e to 3"));
+  EXPECT_FALSE(logged(extended, "retraining"));
+  EXPECT_EQ(fs::last_write_time(run / "epoch_1.pt"), epoch1);
+  EXPECT_EQ(extended.reused_by_name()["data doorkey-train"], true);
+  const fs::path direct = dir / "three";
+  PipelineRun straight = run_pipeline(registry, direct, three, 0, true, /*workers=*/2);
+  for (const char* f : {"runs/doorkey-e2e/epoch_3.pt", "runs/doorkey-rpn/best.pt",
+                        "runs/roomgoal-ss-only/epoch_3.pt"}) {
+    auto a = sha256_file(out / f), b = sha256_file(direct / f);
+    ASSERT_TRUE(a.ok() && b.ok()) << f;
+    EXPECT_EQ(*a, *b) << f;
+  }
+  EXPECT_EQ(extended.result.table["success"], straight.result.table["success"]);
 }
 
 TEST(ReproduceCli, BadInputIsOneLineExitTwo) {

@@ -106,6 +106,21 @@ Result<train::TrainInputs> TrainData::inputs(const fs::path& out, const json& tr
 
 namespace {
 
+// Whether `now` asks for more epochs of the run `before` recorded and nothing else changed
+// epoch e's order depends only on e (T-2), so the finished epochs are the first epochs of
+// the longer run and resuming them gives its weights.
+bool extends_epochs(const json& before, const json& now) {
+  if (!before.is_object() || !now.is_object() || !before.contains("epochs") ||
+      !before["epochs"].is_number_integer() ||
+      before["epochs"].get<int>() >= now.value("epochs", 0)) {
+    return false;
+  }
+  json a = before, b = now;
+  a.erase("epochs");
+  b.erase("epochs");
+  return a == b;
+}
+
 json train_report_json(const train::TrainReport& r) {
   return json{{"epochs_done", r.epochs_done},     {"best_epoch", r.best_epoch},
               {"best_val_loss", r.best_val_loss}, {"steps", r.steps},
@@ -140,20 +155,30 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
   config["train_sha256"] = s.train["sha256"];
   config["val_sha256"] = s.val["sha256"];
 
+  // Read before the stage runs (running it removes the record).
+  const auto before = StageCache::recorded_config(best);
   auto work = [&]() -> Result<json> {
     auto in = data.inputs(o.out, s.train, s.val);
     if (!in.ok()) return in.error();
-    // An interrupted run of this config resumes; anything else in `dir` is replaced. The marker
-    // lives beside `dir`, so replacing `dir` keeps it.
-    const bool resumable = cache.can_resume(dir, config);
+    // An interrupted run of this config resumes, and so does a finished run of the same config
+    // with fewer epochs; anything else in `dir` is replaced. The marker lives beside
+    // `dir`, so replacing `dir` keeps it.
+    const bool interrupted = cache.can_resume(dir, config);
+    const bool extending = !interrupted && !cache.options().force && fs::is_directory(dir) &&
+                           before && extends_epochs(*before, config);
+    const bool resumable = interrupted || extending;
     RPN_RETURN_IF_ERROR(cache.mark_pending(dir, config));
     Result<train::TrainReport> report = Error{""};
     if (resumable) {
       t.resume = true;
       report = train::train_model(t, *in);
       if (report.ok()) {
-        cache.log(fmt::format("        {}: resumed the interrupted run in {}", s.name,
-                              cache.rel(dir)));
+        cache.log(extending ? fmt::format("        {}: extended the finished {}-epoch run in {} "
+                                          "to {} epochs",
+                                          s.name, (*before)["epochs"].get<int>(),
+                                          cache.rel(dir), t.epochs)
+                            : fmt::format("        {}: resumed the interrupted run in {}",
+                                          s.name, cache.rel(dir)));
       } else {
         cache.log(fmt::format("        {}: resume failed ({}); retraining", s.name,
                               report.error().message));

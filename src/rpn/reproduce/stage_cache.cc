@@ -78,6 +78,12 @@ Status StageCache::mark_pending(const fs::path& dir, const json& config) const {
   return write_file_atomic(pending_of(dir), config.dump(2) + "\n");
 }
 
+std::optional<json> StageCache::recorded_config(const fs::path& output) {
+  const auto rec = read_json(record_of(output));
+  if (!rec || !rec->is_object() || !rec->contains("config")) return std::nullopt;
+  return (*rec)["config"];
+}
+
 std::optional<json> StageCache::finished_record(const StageSpec& spec) const {
   if (o_.force) return std::nullopt;
   const auto rec = read_json(record_of(spec.output));

@@ -67,6 +67,8 @@ class StageCache {
   bool can_resume(const std::filesystem::path& dir, const nlohmann::json& config) const;
   Status mark_pending(const std::filesystem::path& dir, const nlohmann::json& config) const;
   static std::filesystem::path pending_of(const std::filesystem::path& dir);
+  // The config recorded for `output` by a finished stage (none without a readable record).
+  static std::optional<nlohmann::json> recorded_config(const std::filesystem::path& output);
 
   void log(const std::string& line) const;
   std::string tag() const;                                // "[ 5/42]": the latest stage number
