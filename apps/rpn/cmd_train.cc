@@ -54,6 +54,10 @@ int cmd_train(const Context& ctx) {
       .value("workers", "batch-building threads (0 = on the training thread)", "1")
       .value("threads", "torch intra-op threads", "1")
       .value("hidden", "hidden widths, e.g. 64,64,64 (default: per kind and domain)")
+      .value("goal-null-input",
+             "on: goal inputs feed their Null channel (the reference; grid default), off: 0 "
+             "there (kitchen default; docs/decisions.md T-12), auto: the default",
+             "auto")
       .value("sampler", "training order: auto (runs for image data, else iid), iid or runs",
              "auto")
       .value("cache-dir", "where large datasets are cached uncompressed (default "
@@ -107,6 +111,13 @@ int cmd_train(const Context& ctx) {
     auto w = parse_widths(*flags->get("hidden"));
     if (!w.ok()) return report_error("train", w.error());
     opts.hidden = *w;
+  }
+  const std::string null_input = *flags->get("goal-null-input");
+  if (null_input == "on" || null_input == "off") {
+    opts.goal_null_input = null_input == "on";
+  } else if (null_input != "auto") {
+    return report_error("train", Error{"--goal-null-input: '" + null_input +
+                                       "' is not one of on, off, auto"});
   }
   auto sampler = train::parse_sampler(*flags->get("sampler"));
   if (!sampler.ok()) return report_error("train", sampler.error());

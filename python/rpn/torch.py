@@ -91,28 +91,39 @@ def gather_rows(x, idx):
     return x.gather(1, idx.view(-1, 1, 1).expand(x.shape[0], 1, x.shape[2])).squeeze(1)
 
 
+def goal_input(goal, null_input):
+    """A goal one-hot (... x 3) as network input: the Null channel zeroed unless `null_input`
+    (config goal_null_input; docs/decisions.md T-12, whose checkpoints hold 0 weights there)."""
+    if null_input:
+        return goal
+    return goal * torch.tensor([1.0, 1.0, 0.0], dtype=goal.dtype, device=goal.device)
+
+
 class GoalHead(nn.Module):
     """MLP(N*D + 3EP -> hidden -> 3EP) on [flatten(objects), flatten(goal one-hot)]."""
 
-    def __init__(self, object_inputs, cells, hidden):
+    def __init__(self, object_inputs, cells, hidden, null_input=True):
         super().__init__()
         self.mlp = Mlp(object_inputs + 3 * cells, 3 * cells, hidden)
+        self.null_input = null_input
 
     def forward(self, objects, goal):
         b = objects.shape[0]
-        x = torch.cat([objects.reshape(b, -1), goal.reshape(b, -1)], 1)
+        x = torch.cat([objects.reshape(b, -1), goal_input(goal, self.null_input).reshape(b, -1)], 1)
         return self.mlp(x).view(goal.shape)
 
 
 class FlatReachable(nn.Module):
     """The grid RPN's reachable head: MLP(N*D + 3EP -> hidden -> 2)."""
 
-    def __init__(self, object_inputs, cells, hidden):
+    def __init__(self, object_inputs, cells, hidden, null_input=True):
         super().__init__()
         self.mlp = Mlp(object_inputs + 3 * cells, 2, hidden)
+        self.null_input = null_input
 
     def forward(self, objects, entities, focus):
         b = objects.shape[0]
+        focus = goal_input(focus, self.null_input)
         return self.mlp(torch.cat([objects.reshape(b, -1), focus.reshape(b, -1)], 1))
 
 
@@ -120,9 +131,10 @@ class PooledReachable(nn.Module):
     """Per-entity [feature, focus symbols (3P, or Linear(3P -> S) + ReLU)] -> h1 -> h2 (ReLU),
     max over entities, h2 -> h2 -> 2."""
 
-    def __init__(self, entity_features, num_predicates, symbol_encoder, h1, h2):
+    def __init__(self, entity_features, num_predicates, symbol_encoder, h1, h2, null_input=True):
         super().__init__()
         self.num_predicates = num_predicates
+        self.null_input = null_input
         sym = 3 * num_predicates
         if symbol_encoder > 0:
             self.symbols = nn.Linear(sym, symbol_encoder)
@@ -134,7 +146,7 @@ class PooledReachable(nn.Module):
 
     def forward(self, objects, entities, focus):
         b, e = entities.shape[:2]
-        sym = focus.reshape(b, e, 3 * self.num_predicates)
+        sym = goal_input(focus, self.null_input).reshape(b, e, 3 * self.num_predicates)
         if self.symbols is not None:
             sym = torch.relu(self.symbols(sym))
         h = self.encoder(torch.cat([entities, sym], 2))
@@ -171,7 +183,7 @@ class Features:
 class PlannerNet(nn.Module):
     """One planner network of any kind, built from a checkpoint's model config (a dict:
     kind, num_objects, num_entities, num_predicates, observation_shape, hidden, symbol_encoder,
-    image_encoding, pooled_reachable, reachable_hidden1, reachable_hidden2). Use the kind's
+    image_encoding, pooled_reachable, reachable_hidden1, reachable_hidden2, optional goal_null_input). Use the kind's
     class (RPN, SSOnly, RPOnly, E2E) or make_model(config)."""
 
     kind = None
@@ -192,6 +204,7 @@ class PlannerNet(nn.Module):
         f = d if e == n else 2 * d
         cells, objects_in, hidden = e * p, n * d, list(config["hidden"])
         sym = config.get("symbol_encoder", 0)
+        null_input = config.get("goal_null_input", True)
         self.num_objects, self.num_entities, self.num_predicates = n, e, p
         if self.images:
             self.encoder = ImageEncoder(config["image_encoding"])
@@ -204,13 +217,13 @@ class PlannerNet(nn.Module):
         self.heads = heads
         for h in heads:
             if h in ("preimage", "subgoal", "focus"):
-                setattr(self, h, GoalHead(objects_in, cells, hidden))
+                setattr(self, h, GoalHead(objects_in, cells, hidden, null_input))
             elif h == "reachable":
                 if config.get("pooled_reachable", False):
                     self.reachable = PooledReachable(f, p, sym, config["reachable_hidden1"],
-                                                     config["reachable_hidden2"])
+                                                     config["reachable_hidden2"], null_input)
                 else:
-                    self.reachable = FlatReachable(objects_in, cells, hidden)
+                    self.reachable = FlatReachable(objects_in, cells, hidden, null_input)
             elif h == "satisfied":
                 self.satisfied = AtomHead(f, 2 * p, sym, hidden)
             else:

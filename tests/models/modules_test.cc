@@ -203,6 +203,53 @@ TEST(PlannerNet, KitchenPiecesOfSpec23) {
   EXPECT_EQ(linear_in(*vmbp, "focus.mlp.0.weight"), 5706);
 }
 
+// T-12: kitchen models feed goal one-hots without their Null channel. The first layers' Null
+// weights are 0, the heads do not depend on what the Null channel holds, and a training step
+// leaves those weights at 0; grid models keep the reference's input.
+TEST(PlannerNet, KitchenGoalInputsIgnoreTheNullChannel) {
+  EXPECT_TRUE(doorkey(ModelKind::kRpn).goal_null_input);
+  EXPECT_FALSE(kitchen(ModelKind::kRpn).goal_null_input);
+  EXPECT_EQ(kitchen(ModelKind::kRpn).to_json().at("goal_null_input"), false);
+  EXPECT_FALSE(doorkey(ModelKind::kRpn).to_json().contains("goal_null_input"));
+  torch::manual_seed(0);
+  PlannerNet net(kitchen(ModelKind::kRpn));
+  auto null_cols = [](const torch::Tensor& w, int64_t first, int64_t cells) {
+    return w.index_select(1, torch::arange(cells, torch::kLong) * 3 + (first + 2));
+  };
+  auto params = net->named_parameters();
+  EXPECT_EQ(null_cols(params["preimage.mlp.0.weight"], 576, 1710).abs().max().item<float>(), 0.0f);
+  EXPECT_EQ(null_cols(params["reachable.symbols.weight"], 0, 5).abs().max().item<float>(), 0.0f);
+  EXPECT_GT(params["preimage.mlp.0.weight"].narrow(1, 0, 576).abs().max().item<float>(), 0.0f);
+
+  const int64_t b = 2;
+  auto f = net->encode(torch::rand({b, 18, 3, 24, 24}));
+  auto focus = torch::zeros({b, 342, 5, 3});
+  focus.select(3, 2).fill_(1.0f);
+  focus[0][1][2] = torch::tensor({0.0f, 1.0f, 0.0f});  // Cleaned(cabbage), the rest Null
+  auto other = focus.clone();
+  other.select(3, 2).uniform_(-3.0, 3.0);  // anything in the Null channel
+  EXPECT_TRUE(torch::equal(net->preimage(f, focus), net->preimage(f, other)));
+  EXPECT_TRUE(torch::equal(net->reachable(f, focus), net->reachable(f, other)));
+
+  // A gradient step keeps the Null weights at 0 (they get no gradient).
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-3));
+  auto loss = net->preimage(f, focus).sum() + net->reachable(f, focus).sum();
+  loss.backward();
+  adam.step();
+  EXPECT_EQ(null_cols(params["preimage.mlp.0.weight"], 576, 1710).abs().max().item<float>(), 0.0f);
+  EXPECT_EQ(null_cols(params["reachable.symbols.weight"], 0, 5).abs().max().item<float>(), 0.0f);
+
+  // The grid's heads do read the Null channel (the reference's input, unchanged).
+  torch::manual_seed(0);
+  PlannerNet grid(doorkey(ModelKind::kRpn));
+  auto g = grid->encode(torch::rand({b, 12, 69}));
+  auto gf = torch::zeros({b, 12, 5, 3});
+  gf.select(3, 2).fill_(1.0f);
+  auto gother = gf.clone();
+  gother.select(3, 2).fill_(2.0f);
+  EXPECT_FALSE(torch::equal(grid->preimage(g, gf), grid->preimage(g, gother)));
+}
+
 TEST(PlannerNet, TrainingForwardPerKindOnABatch) {
   testing::SyntheticSpec spec;
   auto eps = testing::shared_episodes(spec);

@@ -128,7 +128,7 @@ Status ModelConfig::validate() const {
 }
 
 nlohmann::json ModelConfig::to_json() const {
-  return {{"kind", model_kind_name(kind)},
+  nlohmann::json j = {{"kind", model_kind_name(kind)},
           {"domain", domain},
           {"task", task},
           {"num_objects", num_objects},
@@ -141,6 +141,9 @@ nlohmann::json ModelConfig::to_json() const {
           {"pooled_reachable", pooled_reachable},
           {"reachable_hidden1", reachable_hidden1},
           {"reachable_hidden2", reachable_hidden2}};
+  // Written only when it departs from the reference, so earlier checkpoints read the same.
+  if (!goal_null_input) j["goal_null_input"] = false;
+  return j;
 }
 
 Result<ModelConfig> ModelConfig::from_json(const nlohmann::json& j) {
@@ -178,6 +181,8 @@ Result<ModelConfig> ModelConfig::from_json(const nlohmann::json& j) {
         c.reachable_hidden1 = v.get<int>();
       } else if (k == "reachable_hidden2") {
         c.reachable_hidden2 = v.get<int>();
+      } else if (k == "goal_null_input") {
+        c.goal_null_input = v.get<bool>();
       } else {
         return Error{fmt::format("model config: unknown key '{}'", k)};
       }
@@ -207,6 +212,7 @@ ModelConfig default_model_config(ModelKind kind, std::string domain, std::string
   c.symbol_encoder = images ? 32 : 0;
   c.image_encoding = 32;
   c.pooled_reachable = images || kind == ModelKind::kRpOnly;
+  c.goal_null_input = !images;  // T-12
   return c;
 }
 

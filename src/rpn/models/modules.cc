@@ -101,9 +101,23 @@ torch::Tensor gather_rows(const torch::Tensor& x, const torch::Tensor& idx) {
 // ---------------------------------------------------------------------------------------------
 // Heads
 
-GoalHeadImpl::GoalHeadImpl(int object_inputs, int cells, const std::vector<int>& hidden)
-    : object_inputs_(object_inputs), cells_(cells) {
+torch::Tensor GoalInput::operator()(const torch::Tensor& goal) const {
+  if (null_input) return goal;
+  return goal * torch::tensor({1.0f, 1.0f, 0.0f}, goal.options());
+}
+
+void GoalInput::zero_null_weights(torch::nn::Linear& layer, int first, int cells) const {
+  if (null_input) return;
+  torch::NoGradGuard no_grad;
+  auto cols = torch::arange(cells, torch::kLong) * 3 + (first + 2);
+  layer->weight.index_fill_(1, cols, 0.0);
+}
+
+GoalHeadImpl::GoalHeadImpl(int object_inputs, int cells, const std::vector<int>& hidden,
+                           GoalInput input)
+    : object_inputs_(object_inputs), cells_(cells), input_(input) {
   mlp_ = register_module("mlp", Mlp(MlpOptions{object_inputs + 3 * cells, 3 * cells, hidden}));
+  input_.zero_null_weights(mlp_->first(), object_inputs, cells);
 }
 
 torch::Tensor GoalHeadImpl::forward(const torch::Tensor& objects, const torch::Tensor& goal) {
@@ -114,13 +128,15 @@ torch::Tensor GoalHeadImpl::forward(const torch::Tensor& objects, const torch::T
                 goal.size(3) == 3,
             "goal head: goal {} must be (B x E x P x 3) with B={} and E*P={}", dims(goal), b,
             cells_);
-  auto x = torch::cat({objects.reshape({b, -1}), goal.reshape({b, -1})}, 1);  // (B x ND+3EP)
-  return mlp_->forward(x).view(goal.sizes());                                 // (B x E x P x 3)
+  auto x = torch::cat({objects.reshape({b, -1}), input_(goal).reshape({b, -1})}, 1);  // (B x ND+3EP)
+  return mlp_->forward(x).view(goal.sizes());  // (B x E x P x 3)
 }
 
-FlatReachableImpl::FlatReachableImpl(int object_inputs, int cells, const std::vector<int>& hidden)
-    : object_inputs_(object_inputs), cells_(cells) {
+FlatReachableImpl::FlatReachableImpl(int object_inputs, int cells, const std::vector<int>& hidden,
+                                     GoalInput input)
+    : object_inputs_(object_inputs), cells_(cells), input_(input) {
   mlp_ = register_module("mlp", Mlp(MlpOptions{object_inputs + 3 * cells, 2, hidden}));
+  input_.zero_null_weights(mlp_->first(), object_inputs, cells);
 }
 
 torch::Tensor FlatReachableImpl::forward(const torch::Tensor& objects, const torch::Tensor& focus) {
@@ -131,19 +147,21 @@ torch::Tensor FlatReachableImpl::forward(const torch::Tensor& objects, const tor
                 focus.size(3) == 3,
             "reachable: focus {} must be (B x E x P x 3) with B={} and E*P={}", dims(focus), b,
             cells_);
-  auto x = torch::cat({objects.reshape({b, -1}), focus.reshape({b, -1})}, 1);
+  auto x = torch::cat({objects.reshape({b, -1}), input_(focus).reshape({b, -1})}, 1);
   return mlp_->forward(x);  // (B x 2)
 }
 
 PooledReachableImpl::PooledReachableImpl(int entity_features, int num_predicates,
-                                         int symbol_encoder, int h1, int h2)
-    : entity_features_(entity_features), num_predicates_(num_predicates) {
+                                         int symbol_encoder, int h1, int h2, GoalInput input)
+    : entity_features_(entity_features), num_predicates_(num_predicates), input_(input) {
   int sym = 3 * num_predicates;
   if (symbol_encoder > 0) {
     symbols_ = register_module("symbols", torch::nn::Linear(sym, symbol_encoder));
+    input_.zero_null_weights(symbols_, 0, num_predicates);
     sym = symbol_encoder;
   }
   encoder_ = register_module("encoder", Mlp(MlpOptions{entity_features + sym, h2, {h1}, true}));
+  if (symbol_encoder == 0) input_.zero_null_weights(encoder_->first(), entity_features, num_predicates);
   output_ = register_module("output", Mlp(MlpOptions{h2, 2, {h2}}));
 }
 
@@ -157,7 +175,7 @@ torch::Tensor PooledReachableImpl::forward(const torch::Tensor& entities,
                 focus.size(2) == num_predicates_ && focus.size(3) == 3,
             "reachable: focus {} must be (B x E x P x 3) with B={} E={} P={}", dims(focus), b, e,
             num_predicates_);
-  auto sym = focus.reshape({b, e, 3 * num_predicates_});                // (B x E x 3P)
+  auto sym = input_(focus).reshape({b, e, 3 * num_predicates_});        // (B x E x 3P)
   if (!symbols_.is_empty()) sym = torch::relu(symbols_->forward(sym));  // (B x E x S)
   auto h = encoder_->forward(torch::cat({entities, sym}, 2));           // (B x E x h2)
   return output_->forward(std::get<0>(h.max(1)));                       // (B x 2)
@@ -195,6 +213,7 @@ PlannerNetImpl::PlannerNetImpl(ModelConfig config) : config_(std::move(config)) 
   const int d = config_.object_features(), f = config_.entity_features();
   const int objects_in = n * d;
   const auto& hidden = config_.hidden;
+  const GoalInput in{config_.goal_null_input};
   if (config_.observation_kind() == ObservationKind::kImages) {
     encoder_ = register_module("encoder", ImageEncoder(config_.image_encoding));
   }
@@ -202,9 +221,9 @@ PlannerNetImpl::PlannerNetImpl(ModelConfig config) : config_(std::move(config)) 
     if (config_.pooled_reachable) {
       pooled_reachable_ = register_module(
           "reachable", PooledReachable(f, p, config_.symbol_encoder, config_.reachable_hidden1,
-                                       config_.reachable_hidden2));
+                                       config_.reachable_hidden2, in));
     } else {
-      flat_reachable_ = register_module("reachable", FlatReachable(objects_in, cells, hidden));
+      flat_reachable_ = register_module("reachable", FlatReachable(objects_in, cells, hidden, in));
     }
   };
   auto atom_heads = [&] {
@@ -214,21 +233,21 @@ PlannerNetImpl::PlannerNetImpl(ModelConfig config) : config_(std::move(config)) 
   };
   switch (config_.kind) {
     case ModelKind::kRpn:
-      preimage_ = register_module("preimage", GoalHead(objects_in, cells, hidden));
+      preimage_ = register_module("preimage", GoalHead(objects_in, cells, hidden, in));
       reachable();
       atom_heads();
       break;
     case ModelKind::kSsOnly:
-      subgoal_ = register_module("subgoal", GoalHead(objects_in, cells, hidden));
+      subgoal_ = register_module("subgoal", GoalHead(objects_in, cells, hidden, in));
       atom_heads();
       break;
     case ModelKind::kRpOnly:
-      focus_ = register_module("focus", GoalHead(objects_in, cells, hidden));
-      preimage_ = register_module("preimage", GoalHead(objects_in, cells, hidden));
+      focus_ = register_module("focus", GoalHead(objects_in, cells, hidden, in));
+      preimage_ = register_module("preimage", GoalHead(objects_in, cells, hidden, in));
       reachable();
       break;
     case ModelKind::kE2e:
-      subgoal_ = register_module("subgoal", GoalHead(objects_in, cells, hidden));
+      subgoal_ = register_module("subgoal", GoalHead(objects_in, cells, hidden, in));
       break;
   }
 }

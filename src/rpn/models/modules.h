@@ -34,6 +34,7 @@ class MlpImpl : public torch::nn::Module {
   // x (... x in) -> (... x out).
   torch::Tensor forward(const torch::Tensor& x);
   const MlpOptions& options() const { return options_; }
+  torch::nn::Linear& first() { return layers_.front(); }
 
  private:
   MlpOptions options_;
@@ -63,16 +64,32 @@ torch::Tensor entity_features(const torch::Tensor& objects, int num_entities);
 // Rows idx[b] of x[b]: x (B x E x F), idx (B) int64 -> (B x F) (gather_sequence).
 torch::Tensor gather_rows(const torch::Tensor& x, const torch::Tensor& idx);
 
+// Goal one-hots as network input (docs/decisions.md T-12). With `null_input` false the Null
+// channel (class 2) of every cell is fed as 0 and the first layer's weights on it are 0 from
+// construction on (they then get no gradient and stay 0): the same function class as the
+// reference's full one-hot (Null = 1 - False - True is affine in the other two), without the
+// constant inputs that make the Null weights act as one bias with a learning rate of
+// (Null cells) x lr under Adam. Checkpoints keep the full layout, so any evaluator that adds the
+// Null rows computes the same function.
+struct GoalInput {
+  bool null_input = true;
+  // goal (... x 3) -> the network's input (the Null channel zeroed unless null_input).
+  torch::Tensor operator()(const torch::Tensor& goal) const;
+  // Zeroes `layer`'s weight columns first + 3c + 2 (c < cells) unless null_input.
+  void zero_null_weights(torch::nn::Linear& layer, int first, int cells) const;
+};
+
 // Goal-to-goal head (preimage, subgoal, focus): MLP(N*D + 3EP -> hidden -> 3EP) on
 // [flatten(objects), flatten(goal one-hot)].
 class GoalHeadImpl : public torch::nn::Module {
  public:
-  GoalHeadImpl(int object_inputs, int cells, const std::vector<int>& hidden);
+  GoalHeadImpl(int object_inputs, int cells, const std::vector<int>& hidden, GoalInput input);
   // objects (B x N x D), goal (B x E x P x 3) -> logits (B x E x P x 3).
   torch::Tensor forward(const torch::Tensor& objects, const torch::Tensor& goal);
 
  private:
   int object_inputs_, cells_;
+  GoalInput input_;
   Mlp mlp_{nullptr};
 };
 TORCH_MODULE(GoalHead);
@@ -80,12 +97,14 @@ TORCH_MODULE(GoalHead);
 // The grid RPN's flat reachable head: MLP(N*D + 3EP -> hidden -> 2).
 class FlatReachableImpl : public torch::nn::Module {
  public:
-  FlatReachableImpl(int object_inputs, int cells, const std::vector<int>& hidden);
+  FlatReachableImpl(int object_inputs, int cells, const std::vector<int>& hidden,
+                    GoalInput input);
   // objects (B x N x D), focus (B x E x P x 3) -> logits (B x 2).
   torch::Tensor forward(const torch::Tensor& objects, const torch::Tensor& focus);
 
  private:
   int object_inputs_, cells_;
+  GoalInput input_;
   Mlp mlp_{nullptr};
 };
 TORCH_MODULE(FlatReachable);
@@ -96,12 +115,14 @@ TORCH_MODULE(FlatReachable);
 // Linear(h2->h2), ReLU, Linear(h2->2).
 class PooledReachableImpl : public torch::nn::Module {
  public:
-  PooledReachableImpl(int entity_features, int num_predicates, int symbol_encoder, int h1, int h2);
+  PooledReachableImpl(int entity_features, int num_predicates, int symbol_encoder, int h1, int h2,
+                      GoalInput input);
   // entities (B x E x F), focus (B x E x P x 3) -> logits (B x 2).
   torch::Tensor forward(const torch::Tensor& entities, const torch::Tensor& focus);
 
  private:
   int entity_features_, num_predicates_;
+  GoalInput input_;
   torch::nn::Linear symbols_{nullptr};  // absent when symbol_encoder == 0
   Mlp encoder_{nullptr};                // (F [+S | 3P]) -> h1 -> h2, ReLU output
   Mlp output_{nullptr};                 // h2 -> h2 -> 2

@@ -146,6 +146,7 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
   t.quiet = o.quiet;
   t.label = s.dir;
   t.stop_after = o.train_stop_after;
+  t.goal_null_input = s.goal_null_input;
   // Results do not depend on workers/threads (trainer.h), so the config leaves them out.
   json config = t.to_json();
   config.erase("workers");

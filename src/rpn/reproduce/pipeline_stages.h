@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,8 @@ struct TrainStage {
   nlohmann::json train, val;  // data stage infos
   int batch_workers = -1;     // batch-building threads; -1: options.workers - 1
   int threads = 1;            // torch intra-op threads
+  // Set: goal inputs with / without their Null channel (T-12), recorded in the config.
+  std::optional<bool> goal_null_input;
 
   // "train <domain> <kind>" into runs/<domain>-<kind>, on the data stages "<domain>-train" and
   // "<domain>-val" of `data` (stage infos by key).

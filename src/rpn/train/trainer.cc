@@ -57,6 +57,7 @@ nlohmann::json TrainOptions::to_json() const {
                       {"hidden", hidden}};
   // Absent = auto, so the configs of earlier runs (and reproduce stages) stay valid.
   if (sampler != Sampler::kAuto) j["sampler"] = sampler_name(sampler);
+  if (goal_null_input) j["goal_null_input"] = *goal_null_input;  // absent: the model default
   return j;
 }
 
@@ -218,6 +219,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
                                              inputs.num_objects, inputs.num_entities,
                                              inputs.num_predicates, train_set->observation_shape());
   if (auto st = config.validate(); !st.ok()) return Error{"training data: " + st.error().message};
+  if (options.goal_null_input) config.goal_null_input = *options.goal_null_input;
   if (!options.hidden.empty()) {
     config.hidden = options.hidden;
     if (auto st = config.validate(); !st.ok()) return Error{"--hidden: " + st.error().message};

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,9 @@ struct TrainOptions {
   bool quiet = false;           // no progress bar
   std::string label;            // progress-bar prefix ("kitchen-rpn"); display only, not recorded
   Sampler sampler = Sampler::kAuto;  // training order (validation is always in file order)
+  // Goal inputs with or without their Null channel (docs/decisions.md T-12); unset = the
+  // model's default (without it for image observations).
+  std::optional<bool> goal_null_input;
 
   // One line naming the bad field.
   Status validate() const;
