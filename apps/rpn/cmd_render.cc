@@ -8,9 +8,9 @@
 #include <string>
 
 #include "commands.h"
-#include "crop_sheet.h"
 #include "flags.h"
 #include "rpn/envs/expert.h"
+#include "rpn/eval/episode_record.h"
 #include "rpn/symbolic/goal_text.h"
 #include "rpn/viz/gif.h"
 #include "rpn/viz/png.h"
@@ -89,8 +89,8 @@ int cmd_render(const Context& ctx) {
   }
   // The initial state's picture and crops; with --episode, frames before each primitive action
   // plus the final state, and the final crops.
-  const bool crops = is_crop_observation(e.observe());
-  const Image crop_sheet = crops ? contact_sheet(e.observe(), d) : Image();
+  const bool crops = eval::is_crop_observation(e.observe());
+  const Image crop_sheet = crops ? eval::contact_sheet(e.observe(), d) : Image();
   const Image initial = e.render_image();
   const std::string initial_text = e.render_text();
   std::vector<Image> frames;
@@ -99,7 +99,7 @@ int cmd_render(const Context& ctx) {
     const envs::ExpertResult r =
         envs::run_expert(e, [&](int, int) { frames.push_back(e.render_image()); });
     frames.push_back(e.render_image());
-    if (crops) final_sheet = contact_sheet(e.observe(), d);
+    if (crops) final_sheet = eval::contact_sheet(e.observe(), d);
     std::printf("episode: %s, %d primitive actions, %d macros%s%s\n",
                 envs::expert_status_name(r.status), r.primitive_actions, r.macros,
                 r.ok() ? "" : ": ", r.reason.c_str());
