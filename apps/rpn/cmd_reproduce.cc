@@ -54,8 +54,9 @@ int cmd_reproduce(const Context& ctx) {
       "beside ours. grid: DoorKey D=2/4/6 and RoomGoal k-d/d-g/k-d-g. kitchen: kitchen-i3-d2\n"
       "(train) and I2D1, I4D1, I4D3, I6D1, I6D3 with motion planning, the I6D3 error\n"
       "breakdown, and an RPN sweep over every I in 1..6, D in 1..3. Stage outputs live in\n"
-      "DIR/data, DIR/runs, DIR/evals; a rerun reuses every stage whose recorded config and\n"
-      "output hashes match and resumes an interrupted training.");
+      "DIR/data, DIR/runs, DIR/evals, and DIR/episodes (viewers of example RPN episodes on\n"
+      "DoorKey D=6 / I6D3 that report.html links); a rerun reuses every stage whose recorded\n"
+      "config and output hashes match and resumes an interrupted training.");
   parser.positional(1, 1, "what to reproduce: grid or kitchen")
       .value("out", "results directory (default results/grid or results/kitchen)")
       .toggle("quick",

@@ -25,8 +25,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// data 2, train 4, eval 6 tasks x 5 planners x 1 seed, sweep 12 tasks x 1 seed.
-constexpr int kStages = 2 + 4 + 30 + 12;
+// data 2, train 4, eval 6 tasks x 5 planners x 1 seed, sweep 12 tasks x 1 seed, the example
+// episodes of RPN on I=6, D=3.
+constexpr int kStages = 2 + 4 + 30 + 12 + 1;
 
 struct KitchenRun {
   ReproduceResult result;
@@ -113,6 +114,16 @@ TEST(ReproduceKitchen, TinyEndToEndThenReuse) {
   auto html = read_file(out / "report.html");
   ASSERT_TRUE(html.ok());
   EXPECT_NE(html->find("<svg"), std::string::npos);
+  // The example episode (1 trial: the one evaluated), replayed to the recorded outcome, linked.
+  auto index = read_file(out / "episodes/kitchen-i6-d3-rpn/index.json");
+  ASSERT_TRUE(index.ok()) << index.error().message;
+  const json episodes = json::parse(*index);
+  ASSERT_EQ(episodes["episodes"].size(), 1u);
+  const json& ep = episodes["episodes"][0];
+  EXPECT_EQ(ep["outcome"], ep["expected"]) << ep.dump();
+  EXPECT_TRUE(fs::is_regular_file(out / ep["page"].get<std::string>()));
+  EXPECT_TRUE(fs::is_regular_file(out / "episodes/kitchen-i6-d3-rpn/s0-t0/crops_000.png"));
+  EXPECT_NE(html->find("href=\"" + ep["page"].get<std::string>() + "\""), std::string::npos);
   // The data was generated in teleport mode, the evaluation planned motions.
   auto rec = read_file(out / "data/kitchen-train.h5.stage.json");
   ASSERT_TRUE(rec.ok());

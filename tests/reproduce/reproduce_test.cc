@@ -26,7 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr int kStages = 4 + 8 + 30;  // data, train, eval (5 planners x 6 columns)
+// data, train, eval (5 planners x 6 columns), the example episodes of RPN on DoorKey D=6.
+constexpr int kStages = 4 + 8 + 30 + 1;
 
 struct PipelineRun {
   ReproduceResult result;
@@ -129,6 +130,22 @@ TEST(ReproduceGrid, TinyEndToEndThenReuse) {
   ASSERT_TRUE(html.ok());
   EXPECT_NE(html->find("<svg"), std::string::npos);
   EXPECT_NE(html->find("<polyline"), std::string::npos);
+  EXPECT_TRUE(fs::is_regular_file(out / "paper.json"));
+
+  // The example episodes: picked from the evaluation, replayed to the outcome it recorded, each
+  // a viewer page the report links.
+  auto index = read_file(out / "episodes/doorkey-d6-rpn/index.json");
+  ASSERT_TRUE(index.ok()) << index.error().message;
+  const json episodes = json::parse(*index);
+  EXPECT_EQ(episodes["format"], "rpn-reproduce-episodes");
+  ASSERT_GE(episodes["episodes"].size(), 1u);
+  for (const auto& e : episodes["episodes"]) {
+    EXPECT_EQ(e["outcome"], e["expected"]) << e.dump();
+    const std::string page = e["page"].get<std::string>();
+    EXPECT_TRUE(fs::is_regular_file(out / page)) << page;
+    EXPECT_TRUE(fs::is_regular_file((out / page).parent_path() / "step_0000.png")) << page;
+    EXPECT_NE(html->find("href=\"" + page + "\""), std::string::npos) << page;
+  }
 
   const fs::path best = out / "runs/doorkey-rpn/best.pt";
   const auto best_time = fs::last_write_time(best);
@@ -151,6 +168,8 @@ TEST(ReproduceGrid, TinyEndToEndThenReuse) {
   fewer.trials = 4;
   PipelineRun third = run_pipeline(registry, out, fewer);
   for (const auto& [name, reused] : third.reused_by_name()) {
+    // The example episodes are redone only if the new evaluation picks other trials.
+    if (name.rfind("episodes ", 0) == 0) continue;
     EXPECT_EQ(reused, name.rfind("eval ", 0) != 0) << name;
   }
   EXPECT_EQ(fs::last_write_time(best), best_time);

@@ -8,6 +8,7 @@
 #include "rpn/base/files.h"
 #include "rpn/reproduce/kitchen_tables.h"
 #include "rpn/reproduce/paper.h"
+#include "rpn/reproduce/pipeline_stages.h"
 #include "test_util.h"
 
 namespace rpn::reproduce {
@@ -98,8 +99,22 @@ TEST(BuildTables, EveryColumnAndPlannerOursBesideThePaper) {
   in.metrics["doorkey-rpn"] = {
       json{{"epoch", 1}, {"train", {{"loss", 2.0}}}, {"val", {{"loss", 2.5}}}},
       json{{"epoch", 2}, {"train", {{"loss", 1.0}}}, {"val", {{"loss", 1.5}}}}};
+  in.models["doorkey-rpn"]["metrics"] = "runs/doorkey-rpn/metrics.jsonl";
   in.stages = {{"data doorkey-train", true, 0.1, "data/doorkey-train.h5"}};
   in.provenance = {{"git_revision", "abc1234"}, {"command", "rpn reproduce grid"}};
+  in.episodes = json::array({{{"task", "doorkey-d6"},
+                              {"planner", "rpn"},
+                              {"path", "episodes/doorkey-d6-rpn/index.json"},
+                              {"evals", {"evals/doorkey-d6-rpn.json"}},
+                              {"episodes",
+                               {{{"seed", 0},
+                                 {"trial", 4},
+                                 {"expected", "no_prec"},
+                                 {"outcome", "no_prec"},
+                                 {"detail", ""},
+                                 {"planner_calls", 3},
+                                 {"primitive_actions", 17},
+                                 {"page", "episodes/doorkey-d6-rpn/s0-t4/index.html"}}}}}});
 
   auto t = build_tables(in);
   ASSERT_TRUE(t.ok()) << t.error().message;
@@ -130,8 +145,27 @@ TEST(BuildTables, EveryColumnAndPlannerOursBesideThePaper) {
   EXPECT_NE(md.find("| E2E (paper) | 0.0 | / | / | / | 0.3 | 92.6 | 7.1 |"), std::string::npos);
 
   const std::string& html = t->html;
-  EXPECT_NE(html.find("<svg"), std::string::npos);
-  EXPECT_NE(html.find("<polyline"), std::string::npos);  // the training curve
+  // One success-against-D figure with every planner and the paper's diamonds, the RoomGoal one,
+  // the stacked D=6 breakdown, the log-scale training loss with its chosen epoch.
+  EXPECT_NE(html.find("DoorKey: success against doors to open D"), std::string::npos);
+  EXPECT_NE(html.find("RoomGoal: success per task"), std::string::npos);
+  EXPECT_NE(html.find("<title>RPN 6: 40 ± 2</title>"), std::string::npos);
+  EXPECT_NE(html.find("<title>RPN (paper) 6: 64.3</title>"), std::string::npos);
+  EXPECT_NE(html.find("<title>Oracle 4: 100 ± 2</title>"), std::string::npos);
+  EXPECT_NE(html.find("DoorKey D=6: outcome of every episode"), std::string::npos);
+  EXPECT_NE(html.find("RPN paper: Max Step 3.3 %"), std::string::npos);
+  EXPECT_NE(html.find("doorkey models: loss per epoch (log scale)"), std::string::npos);
+  EXPECT_NE(html.find("<title>RPN chosen epoch 1: 2.5</title>"), std::string::npos);
+  EXPECT_NE(html.find("Made by `rpn reproduce grid`"), std::string::npos);
+  // The old per-planner bar charts are gone.
+  EXPECT_EQ(html.find("RPN: success (%)"), std::string::npos);
+  // Links to the data: evaluations, the paper's numbers, metrics, the episode viewer.
+  for (const char* href :
+       {"evals/x.json", "paper.json", "table.json", "runs/doorkey-rpn/metrics.jsonl",
+        "episodes/doorkey-d6-rpn/index.json", "episodes/doorkey-d6-rpn/s0-t4/index.html"}) {
+    EXPECT_NE(html.find(std::string("<a href=\"") + href + "\""), std::string::npos) << href;
+  }
+  EXPECT_NE(html.find("No Prec: 3 planner calls, 17 primitive actions"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
 
   // A missing evaluation is an error naming it.
@@ -258,11 +292,58 @@ TEST(BuildKitchenTables, PaperColumnsBreakdownAndSweep) {
   EXPECT_NE(md.find("| 5 | 50.0 ± 0.1 | 50.0 ± 0.1 | 50.0 ± 0.1 |"), std::string::npos) << md;
   EXPECT_NE(md.find("smoke test"), std::string::npos);
   EXPECT_EQ(t->html.find("<script"), std::string::npos);
+  EXPECT_NE(t->html.find("Kitchen: success per task"), std::string::npos);
+  EXPECT_NE(t->html.find("<title>RPN (paper) I6D3: 97.2 ± 0.1</title>"), std::string::npos);
+  EXPECT_NE(t->html.find("<title>I=5 2: 50 ± 0.1</title>"), std::string::npos);  // the sweep
+  EXPECT_NE(t->html.find("<title>I=6 (paper) 3: 97.2 ± 0.1</title>"), std::string::npos);
+  EXPECT_NE(t->html.find("Kitchen I=6, D=3: outcome of every episode"), std::string::npos);
+  EXPECT_NE(t->html.find("<a href=\"evals/a-s1.json\""), std::string::npos);
 
   in.evals.erase("kitchen-i5-d2 rpn");
   auto bad = build_kitchen_tables(in);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("kitchen-i5-d2 rpn"), std::string::npos);
+}
+
+// An eval results JSON of one seed with `trials` trials and the listed failures.
+json eval_with_failures(uint64_t seed, int trials,
+                        const std::vector<std::pair<int, std::string>>& failed, int unlisted = 0) {
+  json j = {{"config", {{"seeds", {seed}}, {"trials", trials}}}, {"failures", json::array()}};
+  for (const auto& [t, kind] : failed) {
+    j["failures"].push_back({{"seed", seed}, {"trial", t}, {"outcome", kind}, {"detail", ""}});
+  }
+  const int failures = static_cast<int>(failed.size()) + unlisted;
+  j["per_seed"] = {
+      {{"seed", seed}, {"trials", trials}, {"outcomes", {{"success", trials - failures}}}}};
+  return j;
+}
+
+TEST(PickEpisodes, FirstSuccessThenFirstOfEachFailureKindInOutcomeOrder) {
+  const auto picks =
+      pick_episodes({eval_with_failures(0, 3, {{0, "max_step"}, {1, "max_step"}, {2, "no_prec"}}),
+                     eval_with_failures(1, 4, {{0, "no_prec"}, {2, "controller"}})});
+  ASSERT_EQ(picks.size(), 4u);
+  EXPECT_EQ(picks[0].expected, "success");  // seed 0 failed everywhere: seed 1 trial 1
+  EXPECT_EQ(picks[0].seed, 1u);
+  EXPECT_EQ(picks[0].trial, 1);
+  EXPECT_EQ(picks[1].expected, "no_prec");  // eval::kAllOutcomes order, the first listed
+  EXPECT_EQ(picks[1].seed, 0u);
+  EXPECT_EQ(picks[1].trial, 2);
+  EXPECT_EQ(picks[2].expected, "controller");
+  EXPECT_EQ(picks[3].expected, "max_step");
+  EXPECT_EQ(picks[3].trial, 0);
+}
+
+TEST(PickEpisodes, ACutShortFailureListOnlyVouchesForTrialsBeforeItsEnd) {
+  // Trials 0 and 2 listed, more failures unlisted: trial 1 is a success, trial 3 unknown.
+  auto picks = pick_episodes({eval_with_failures(0, 10, {{0, "max_step"}, {2, "max_step"}}, 5)});
+  ASSERT_EQ(picks.size(), 2u);
+  EXPECT_EQ(picks[0].trial, 1);
+  // Trials 0 and 1 listed and the list cut short: no trial is known to have succeeded.
+  picks = pick_episodes({eval_with_failures(0, 10, {{0, "max_step"}, {1, "max_step"}}, 5)});
+  ASSERT_EQ(picks.size(), 1u);
+  EXPECT_EQ(picks[0].expected, "max_step");
+  EXPECT_TRUE(pick_episodes({}).empty());
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <iterator>
 #include <map>
+#include <utility>
 
 #include "rpn/base/timer.h"
 #include "rpn/data/dataset.h"
@@ -47,6 +49,9 @@ struct DomainPlan {
 };
 constexpr DomainPlan kDomains[] = {{"doorkey", "doorkey-d2"}, {"roomgoal", "roomgoal-train"}};
 
+// The (task, planner) evaluations whose example episodes the report links (DoorKey models).
+constexpr std::pair<const char*, const char*> kExampleEpisodes[] = {{"doorkey-d6", "rpn"}};
+
 // The k-d / d-g mix of roomgoal-train (docs/decisions.md G-2: a fair coin per seed): a d-g goal
 // has an On(floor) atom, a k-d goal has none.
 Status count_roomgoal_mix(const envs::TaskRegistry& registry, const fs::path& path, json& info) {
@@ -83,6 +88,7 @@ class Pipeline {
   Status data_stages();
   Status train_stages();
   Status eval_stages();
+  Status episode_stages();
   Result<Tables> tables() const;
 
   const envs::TaskRegistry& registry_;
@@ -93,6 +99,7 @@ class Pipeline {
   std::map<std::string, json> data_info_;   // "doorkey-train" -> record info + sha
   std::map<std::string, json> model_info_;  // "doorkey-rpn" -> record info + sha
   std::map<std::string, json> eval_files_;  // "doorkey-d6 rpn" -> results JSON
+  json episodes_ = json::array();           // example episode indexes
 };
 
 // Every paper column and planner must be ours, and every task registered.
@@ -132,7 +139,8 @@ Status Pipeline::data_stages() {
 Status Pipeline::train_stages() {
   std::vector<TrainStage> stages;
   for (const auto& d : kDomains) {
-    for (const auto& p : learned_planners()) stages.push_back(TrainStage::of(d.name, p, data_info_));
+    for (const auto& p : learned_planners())
+      stages.push_back(TrainStage::of(d.name, p, data_info_));
   }
   auto r = run_train_stages(cache_, o_, train_data_, stages);
   if (!r.ok()) return r.error();
@@ -165,6 +173,21 @@ Status Pipeline::eval_stages() {
   return ok_status();
 }
 
+// Example episodes for the report (kExampleEpisodes).
+Status Pipeline::episode_stages() {
+  std::vector<EpisodeStage> stages;
+  for (const auto& [task, planner] : kExampleEpisodes) {
+    stages.push_back({task,
+                      planner,
+                      model_info_.at(fmt::format("doorkey-{}", planner)),
+                      {eval_files_.at(fmt::format("{} {}", task, planner))}});
+  }
+  auto r = run_episode_stages(cache_, registry_, o_, stages);
+  if (!r.ok()) return r.error();
+  episodes_ = std::move(*r);
+  return ok_status();
+}
+
 // The tables and the report, rebuilt from the stage outputs every time.
 Result<Tables> Pipeline::tables() const {
   TableInputs in;
@@ -175,6 +198,7 @@ Result<Tables> Pipeline::tables() const {
   in.models = model_info_;
   in.stages = cache_.stages();
   in.provenance = run_provenance(o_);
+  in.episodes = episodes_;
   auto metrics = read_metrics(o_.out, model_info_);
   if (!metrics.ok()) return metrics.error();
   in.metrics = std::move(*metrics);
@@ -185,7 +209,9 @@ Result<ReproduceResult> Pipeline::run() {
   Stopwatch clock;
   RPN_RETURN_IF_ERROR(check_paper());
   const int planners = static_cast<int>(learned_planners().size());
-  const int total = 2 * 2 + 2 * planners + static_cast<int>(grid_columns().size()) * (planners + 1);
+  const int total = 2 * 2 + 2 * planners +
+                    static_cast<int>(grid_columns().size()) * (planners + 1) +
+                    static_cast<int>(std::size(kExampleEpisodes));
   cache_.set_total(total);
   std::error_code ec;
   fs::create_directories(o_.out, ec);
@@ -195,6 +221,7 @@ Result<ReproduceResult> Pipeline::run() {
   RPN_RETURN_IF_ERROR(data_stages());
   RPN_RETURN_IF_ERROR(train_stages());
   RPN_RETURN_IF_ERROR(eval_stages());
+  RPN_RETURN_IF_ERROR(episode_stages());
   auto tables = this->tables();
   if (!tables.ok()) return tables.error();
   ReproduceResult result;

@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <iterator>
 #include <map>
+#include <utility>
 
 #include "rpn/base/timer.h"
 #include "rpn/reproduce/kitchen_tables.h"
@@ -53,6 +55,8 @@ std::vector<std::string> kitchen_sweep_tasks() {
 namespace {
 
 constexpr const char* kTrainTask = "kitchen-i3-d2";
+// The (task, planner) evaluations whose example episodes the report links.
+constexpr std::pair<const char*, const char*> kExampleEpisodes[] = {{"kitchen-i6-d3", "rpn"}};
 
 class KitchenPipeline {
  public:
@@ -81,9 +85,11 @@ class KitchenPipeline {
   PaperKitchen paper_;
   StageCache cache_;
   TrainData train_data_;
-  std::map<std::string, json> data_info_;   // "kitchen-train" -> stage info
-  std::map<std::string, json> model_info_;  // "kitchen-rpn" -> stage info
-  std::map<std::string, json> evals_;       // "<task> <planner>" -> combined shards
+  std::map<std::string, json> data_info_;            // "kitchen-train" -> stage info
+  std::map<std::string, json> model_info_;           // "kitchen-rpn" -> stage info
+  std::map<std::string, json> evals_;                // "<task> <planner>" -> combined shards
+  std::map<std::string, std::vector<json>> shards_;  // "<task> <planner>" -> its shards
+  json episodes_ = json::array();                    // example episode indexes
 };
 
 // The paper file must hold our columns and planners, and the kitchen must be registered.
@@ -111,7 +117,8 @@ int KitchenPipeline::total_stages() const {
   const int planners = static_cast<int>(learned_planners().size());
   return 2 + planners +
          static_cast<int>(kitchen_columns().size()) * (planners + 1) * o_.scale.seeds +
-         static_cast<int>(kitchen_sweep_tasks().size()) * sweep_.seeds;
+         static_cast<int>(kitchen_sweep_tasks().size()) * sweep_.seeds +
+         static_cast<int>(std::size(kExampleEpisodes));
 }
 
 Status KitchenPipeline::data_stages() {
@@ -168,6 +175,7 @@ Status KitchenPipeline::eval_task(const std::string& task, const std::string& pl
   if (!combined.ok())
     return Error{fmt::format("{} {}: {}", task, planner, combined.error().message)};
   evals_[task + " " + planner] = *combined;
+  shards_[task + " " + planner] = std::move(shards);
   return ok_status();
 }
 
@@ -180,6 +188,7 @@ Result<Tables> KitchenPipeline::tables() const {
   in.models = model_info_;
   in.stages = cache_.stages();
   in.provenance = run_provenance(o_);
+  in.episodes = episodes_;
   auto metrics = read_metrics(o_.out, model_info_);
   if (!metrics.ok()) return metrics.error();
   in.metrics = std::move(*metrics);
@@ -208,6 +217,15 @@ Result<ReproduceResult> KitchenPipeline::run() {
   for (const auto& t : kitchen_sweep_tasks()) {
     RPN_RETURN_IF_ERROR(eval_task(t, "rpn", sweep_.trials, sweep_.seeds));
   }
+  // Example episodes for the report.
+  std::vector<EpisodeStage> examples;
+  for (const auto& [task, planner] : kExampleEpisodes) {
+    examples.push_back({task, planner, model_info_.at(fmt::format("kitchen-{}", planner)),
+                        shards_.at(fmt::format("{} {}", task, planner))});
+  }
+  auto episodes = run_episode_stages(cache_, registry_, o_, examples);
+  if (!episodes.ok()) return episodes.error();
+  episodes_ = std::move(*episodes);
   auto tables = this->tables();
   if (!tables.ok()) return tables.error();
   ReproduceResult result;

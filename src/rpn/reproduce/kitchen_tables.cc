@@ -326,44 +326,116 @@ std::string kitchen_markdown(const KitchenTableInputs& in, const json& j,
   return md;
 }
 
+// The evaluation shards of "<task> <planner>" as links.
+void add_shard_links(const KitchenTableInputs& in, const std::string& key,
+                     std::vector<viz::Link>& out) {
+  for (const auto& p : in.evals.at(key).value("evals", json::array())) {
+    out.push_back({p.get<std::string>(), ""});
+  }
+}
+
 std::string kitchen_html(const KitchenTableInputs& in, const KitchenCells& k, const json& j,
                          const KitchenTablesText& t, const std::vector<std::string>& notes) {
-  viz::HtmlReport r(fmt::format("rpn reproduce kitchen: {} scale", in.scale.scale.name));
-  r.paragraph(fmt::format("{} — revision {}, {}.", in.provenance.value("command", ""),
-                          in.provenance.value("git_revision", "unknown"),
-                          in.provenance.value("time_utc", "")));
-  r.heading("Success and subgoal completion per task");
-  r.table(t.success);
-  std::vector<std::string> groups;
-  for (const auto& c : kitchen_columns())
-    groups.push_back(fmt::format("I{}D{}", c.ingredients, c.dishes));
-  std::vector<BarRow> bars;
-  for (const auto& p : k.rows) {
-    BarRow b{planner_title(p) + ": success (%)", k.success.at(p), std::nullopt};
-    if (auto it = in.paper.success.find(p); it != in.paper.success.end()) {
-      b.paper.emplace();
-      for (const auto& v : it->second) b.paper->push_back(v.value);
+  const auto& cols = kitchen_columns();
+  const auto& s = in.scale.scale;
+  const std::string cmd = made_by(in.provenance);
+  viz::HtmlReport r(fmt::format("rpn reproduce kitchen: {} scale", s.name));
+  report_head(r, in.provenance);
+  r.heading("Success per task");
+  r.begin_row();
+  {
+    std::vector<std::string> categories;
+    for (const auto& c : cols) {
+      categories.push_back(fmt::format("I{}D{}{}", c.ingredients, c.dishes,
+                                       c.task == cols.front().task ? " (train)" : ""));
     }
-    bars.push_back(b);
+    std::vector<SuccessCurve> curves;
+    std::vector<viz::Link> files = {{"paper.json", ""}};
+    for (const auto& p : k.rows) {
+      SuccessCurve c{planner_title(p), planner_color(p), {}, k.success.at(p), {}};
+      auto it = in.paper.success.find(p);
+      for (size_t i = 0; i < cols.size(); ++i) {
+        c.x.push_back(static_cast<double>(i));
+        if (it != in.paper.success.end()) {
+          c.paper.push_back(Cell{it->second[i].value, in.paper.success_se.at(p)[i].value});
+        }
+        add_shard_links(in, cols[i].task + " " + p, files);
+      }
+      curves.push_back(std::move(c));
+    }
+    r.figure(viz::line_chart_svg(success_chart("Kitchen: success per task (I ingredients, D "
+                                               "dishes)",
+                                               "task", categories, curves)),
+             fmt::format("Success rate on the six paper tasks (models trained on I=3, D=2 "
+                         "teleport demonstrations; evaluation plans motions), every planner: "
+                         "ours mean ± se over {} seeds x {} trials (dots, joined), the paper's "
+                         "value ± its se as a hollow diamond of the same colour (\"<0.1\" drawn "
+                         "at 0.1). {}",
+                         s.seeds, s.trials, cmd),
+             files);
   }
-  bar_chart_row(r, groups, "success %", bars);
-  r.heading("I=6, D=3 error breakdown");
-  r.table(t.breakdown);
-  std::vector<std::string> bgroups;
-  for (const auto& b : breakdown_columns()) bgroups.push_back(breakdown_title(b));
-  bars.clear();
-  for (const auto& p : k.rows) {
-    bars.push_back({planner_title(p) + ": I=6, D=3 outcomes (%)", k.breakdown.at(p), std::nullopt});
+  {
+    // The RPN sweep: success against D, one line per I; the paper's RPN on its six tasks.
+    static const char* kIColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c",
+                                     "#d62728", "#9467bd", "#8c564b"};
+    std::vector<SuccessCurve> curves;
+    std::vector<viz::Link> files = {{"paper.json", ""}};
+    const auto prs = in.paper.success.find("rpn");
+    for (size_t i = 0; i < k.sweep.size(); ++i) {
+      SuccessCurve c{fmt::format("I={}", i + 1), kIColors[i % 6], {}, k.sweep[i], {}};
+      for (size_t d = 0; d < k.sweep[i].size(); ++d) {
+        c.x.push_back(static_cast<double>(d + 1));
+        std::optional<Cell> paper;
+        for (size_t col = 0; col < cols.size(); ++col) {
+          if (cols[col].ingredients == static_cast<int>(i + 1) &&
+              cols[col].dishes == static_cast<int>(d + 1) && prs != in.paper.success.end()) {
+            paper = Cell{prs->second[col].value, in.paper.success_se.at("rpn")[col].value};
+          }
+        }
+        c.paper.push_back(paper);
+        add_shard_links(in, k.sweep_tasks[i][d] + " rpn", files);
+      }
+      curves.push_back(std::move(c));
+    }
+    r.figure(viz::line_chart_svg(success_chart("Kitchen RPN: success against D, one line per I",
+                                               "dishes D", {}, curves)),
+             fmt::format("The RPN's success on every kitchen-iI-dD (I ingredients, D dishes): "
+                         "mean ± se, the six paper tasks over {} seeds x {} trials, the others "
+                         "over {} x {}; hollow diamonds: the paper's RPN on its six tasks. {}",
+                         s.seeds, s.trials, in.scale.sweep.seeds, in.scale.sweep.trials, cmd),
+             files);
   }
-  bar_chart_row(r, bgroups, "% of episodes", bars);
-  r.heading("RPN sweep over I and D");
+  r.end_row();
+  r.table(t.success);
   r.table(t.sweep);
-  r.heading("Training curves");
-  r.paragraph(
-      "Loss (sum of the head means) per epoch from each run's metrics.jsonl: training solid, "
-      "validation dashed (same colour).");
-  training_curves(r, in.metrics, {"kitchen"}, learned_planners());
-  report_tail(r, notes, in.stages, j["provenance"]);
+  r.heading("I=6, D=3: how episodes end");
+  {
+    std::vector<viz::Link> files;
+    for (const auto& p : k.rows) add_shard_links(in, std::string(kBreakdownTask) + " " + p, files);
+    r.figure(
+        viz::stacked_bar_chart_svg(breakdown_chart("Kitchen I=6, D=3: outcome of every "
+                                                   "episode",
+                                                   breakdown_columns(), k.rows, k.breakdown, {})),
+        fmt::format("Share of kitchen-i6-d3 episodes per outcome, per planner (mean over "
+                    "the seeds; the tooltip gives ± se; the paper reports no kitchen "
+                    "breakdown). Success, then the failure kinds: {} {}",
+                    outcome_legend(), cmd),
+        files);
+  }
+  r.table(t.breakdown);
+  episode_section(
+      r, in.episodes,
+      "Episode viewers (the 320x240 frames and, beside each planner call, its regression "
+      "trace, subgoal, the controller's outcome and the 18 object crops the call saw) for one "
+      "success and one episode of each failure kind that occurred, replayed from the "
+      "evaluation (same seed and trial; a replay ending otherwise than the evaluation "
+      "recorded says so).");
+  training_figures(r, in.metrics, in.models, {"kitchen"}, learned_planners(), cmd);
+  std::vector<std::string> evals;
+  for (const auto& [key, e] : in.evals) {
+    for (const auto& p : e.value("evals", json::array())) evals.push_back(p.get<std::string>());
+  }
+  report_tail(r, notes, in.stages, source_links(evals, in.models, in.episodes), j["provenance"]);
   return r.html();
 }
 

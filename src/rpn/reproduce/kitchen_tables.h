@@ -28,7 +28,8 @@ struct KitchenTableInputs {
   std::map<std::string, nlohmann::json> models;                // "kitchen-rpn" -> stage info
   std::map<std::string, std::vector<nlohmann::json>> metrics;  // "kitchen-rpn" -> metrics.jsonl
   std::vector<StageResult> stages;
-  nlohmann::json provenance;  // provenance_json + "seeds"
+  nlohmann::json provenance;                          // provenance_json + "seeds"
+  nlohmann::json episodes = nlohmann::json::array();  // example episode sets (episodes.h)
 };
 
 // The shards of one (task, planner), each an eval results JSON of one seed, as one evaluation:

@@ -5,13 +5,16 @@
 #include <algorithm>
 #include <atomic>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "rpn/base/files.h"
 #include "rpn/base/provenance.h"
 #include "rpn/data/dataset.h"
 #include "rpn/data/generate.h"
+#include "rpn/eval/episode_record.h"
 #include "rpn/models/model_config.h"
 #include "rpn/planning/ground_truth_oracle.h"
 #include "rpn/planning/learned/learned_planners.h"
@@ -152,8 +155,8 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
       t.resume = true;
       report = train::train_model(t, *in);
       if (report.ok()) {
-        cache.log(fmt::format("        {}: resumed the interrupted run in {}", s.name,
-                              cache.rel(dir)));
+        cache.log(
+            fmt::format("        {}: resumed the interrupted run in {}", s.name, cache.rel(dir)));
       } else {
         cache.log(fmt::format("        {}: resume failed ({}); retraining", s.name,
                               report.error().message));
@@ -192,8 +195,8 @@ TrainStage TrainStage::of(const std::string& domain, const std::string& kind,
   return s;
 }
 
-Result<std::map<std::string, json>> run_train_stages(StageCache& cache,
-                                                     const ReproduceOptions& o, TrainData& data,
+Result<std::map<std::string, json>> run_train_stages(StageCache& cache, const ReproduceOptions& o,
+                                                     TrainData& data,
                                                      const std::vector<TrainStage>& stages) {
   const int n = static_cast<int>(stages.size());
   const int jobs = std::clamp(o.train_jobs > 0 ? o.train_jobs : o.workers, 1, std::max(n, 1));
@@ -215,9 +218,9 @@ Result<std::map<std::string, json>> run_train_stages(StageCache& cache,
     job();
   } else {
     const train::SharedHeap heap;  // before the threads exist (TF-2, R-13)
-    std::vector<std::thread> threads;
-    for (int j = 0; j < jobs; ++j) threads.emplace_back(job);
-    for (auto& t : threads) t.join();
+    std::vector<std::thread> pool;
+    for (int j = 0; j < jobs; ++j) pool.emplace_back(job);
+    for (auto& t : pool) t.join();
   }
   std::map<std::string, json> infos;
   for (size_t i = 0; i < stages.size(); ++i) {
@@ -254,31 +257,40 @@ Result<std::map<std::string, std::vector<json>>> read_metrics(
 
 namespace {
 
-// The planner factory of one evaluation: the oracle, or the trained model of `stage.model`.
+// The planner factory of `planner` on `task`: the oracle, or the trained model of `model_info`
+// (a train stage info); `model` receives the model's provenance.
 Result<eval::PlannerFactory> planner_factory(const envs::TaskRegistry& registry,
-                                             const fs::path& out, const EvalStage& s,
+                                             const fs::path& out, const std::string& task,
+                                             const std::string& planner, const json& model_info,
                                              const planning::PlanOptions& plan, json& model) {
-  auto probe = registry.make(s.task);
+  auto probe = registry.make(task);
   if (!probe.ok()) return probe.error();
   (*probe)->reset(0);
-  if (s.planner == "oracle") {
+  if (planner == "oracle") {
     const symbolic::DomainPtr domain = (*probe)->domain();
     return eval::PlannerFactory(
         [domain, plan]() { return planning::make_oracle_planner(domain, plan); });
   }
-  const fs::path path = out / s.model["path"].get<std::string>();
+  const fs::path path = out / model_info["path"].get<std::string>();
   auto loaded = planning::learned::load_planner_model(path, **probe);
   if (!loaded.ok()) return loaded.error();
-  if (loaded->planner_name != s.planner) {
+  if (loaded->planner_name != planner) {
     return Error{fmt::format("{} holds a '{}' model, expected '{}'", path.string(),
-                             loaded->planner_name, s.planner)};
+                             loaded->planner_name, planner)};
   }
   model = loaded->provenance;
-  model["path"] = s.model["path"];
-  model["sha256"] = s.model["sha256"];
+  model["path"] = model_info["path"];
+  model["sha256"] = model_info["sha256"];
   auto shared = loaded->model;
   return eval::PlannerFactory(
       [shared, plan]() { return planning::learned::make_learned_planner(shared, plan); });
+}
+
+// The evaluations' planner options: the paper's serialization, M = 10.
+planning::PlanOptions eval_plan_options() {
+  planning::PlanOptions plan;
+  plan.serialize.mode = planning::SerializationMode::kPaper;
+  return plan;
 }
 
 }  // namespace
@@ -286,8 +298,7 @@ Result<eval::PlannerFactory> planner_factory(const envs::TaskRegistry& registry,
 Result<json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registry,
                             const ReproduceOptions& o, const EvalStage& s) {
   const bool oracle = s.planner == "oracle";
-  planning::PlanOptions plan;
-  plan.serialize.mode = planning::SerializationMode::kPaper;
+  const planning::PlanOptions plan = eval_plan_options();
   const eval::EvalOptions& e = s.eval;
   json config = {{"stage", "eval"},
                  {"task", s.task},
@@ -305,7 +316,7 @@ Result<json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registr
     RPN_RETURN_IF_ERROR(e.validate());
     RPN_RETURN_IF_ERROR(plan.validate());
     json model = nullptr;
-    auto factory = planner_factory(registry, o.out, s, plan, model);
+    auto factory = planner_factory(registry, o.out, s.task, s.planner, s.model, plan, model);
     if (!factory.ok()) return factory.error();
     const std::string task = s.task;
     auto report = eval::evaluate(
@@ -327,6 +338,155 @@ Result<json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registr
   results["path"] = cache.rel(s.out);
   results["sha256"] = (*info)["outputs"][cache.rel(s.out)];
   return results;
+}
+
+// ---- example episodes -------------------------------------------------------------------------
+
+std::vector<EpisodePick> pick_episodes(const std::vector<json>& evals) {
+  std::optional<EpisodePick> success;
+  std::map<std::string, EpisodePick> failure;  // by outcome key, the first listed
+  for (const auto& e : evals) {
+    const json config = e.value("config", json::object());
+    const json seeds = config.value("seeds", json::array());
+    const int trials = config.value("trials", 0);
+    const json listed = e.value("failures", json::array());
+    std::set<std::pair<uint64_t, int>> failed;
+    for (const auto& f : listed) {
+      const std::pair<uint64_t, int> key{f.value("seed", uint64_t{0}), f.value("trial", 0)};
+      failed.insert(key);
+      const std::string kind = f.value("outcome", "");
+      if (!kind.empty() && !failure.count(kind)) failure[kind] = {key.first, key.second, kind};
+    }
+    // Whether the list holds every failure, else where its knowledge ends.
+    int64_t failures = 0;
+    for (const auto& s : e.value("per_seed", json::array())) {
+      failures += s.value("trials", 0) -
+                  s.value("outcomes", json::object()).value(std::string("success"), 0);
+    }
+    const bool complete = failures == static_cast<int64_t>(listed.size());
+    std::pair<uint64_t, int> last{0, -1};
+    if (!listed.empty())
+      last = {listed.back().value("seed", uint64_t{0}), listed.back().value("trial", 0)};
+    for (size_t k = 0; k < seeds.size() && !success; ++k) {
+      const uint64_t seed = seeds[k].get<uint64_t>();
+      for (int t = 0; t < trials && !success; ++t) {
+        if (failed.count({seed, t})) continue;
+        if (!complete && !(std::pair<uint64_t, int>{seed, t} < last)) break;
+        success = EpisodePick{seed, t, "success"};
+      }
+    }
+  }
+  std::vector<EpisodePick> picks;
+  if (success) picks.push_back(*success);
+  for (eval::Outcome o : eval::kAllOutcomes) {
+    auto it = failure.find(std::string(eval::outcome_key(o)));
+    if (it != failure.end()) picks.push_back(it->second);
+  }
+  return picks;
+}
+
+Result<json> run_episode_stage(StageCache& cache, const envs::TaskRegistry& registry,
+                               const ReproduceOptions& o, const EpisodeStage& s) {
+  const bool oracle = s.planner == "oracle";
+  const std::string name = fmt::format("{}-{}", s.task, s.planner);
+  const fs::path dir = o.out / "episodes" / name;
+  const fs::path index = dir / "index.json";
+  const std::vector<EpisodePick> picks = pick_episodes(s.evals);
+  const planning::PlanOptions plan = eval_plan_options();
+  json jpicks = json::array();
+  std::vector<fs::path> outputs = {index};
+  for (const auto& p : picks) {
+    jpicks.push_back({{"seed", p.seed}, {"trial", p.trial}, {"expected", p.expected}});
+    outputs.push_back(dir / fmt::format("s{}-t{}", p.seed, p.trial) / "index.html");
+  }
+  const int max_calls =
+      s.evals.empty()
+          ? 0
+          : s.evals.front().value("config", json::object()).value("max_planner_calls", 0);
+  json config = {{"stage", "episodes"},
+                 {"task", s.task},
+                 {"planner", s.planner},
+                 {"model_sha256", oracle ? json(nullptr) : s.model["sha256"]},
+                 {"picks", jpicks},
+                 {"max_planner_calls", max_calls},
+                 {"max_frames", s.max_frames},
+                 {"serialization", "paper"},
+                 {"max_depth", plan.max_depth}};
+  auto info = cache.run(
+      {fmt::format("episodes {} {}", s.task, s.planner), index, outputs, config, {}},
+      [&]() -> Result<json> {
+        std::error_code ec;
+        fs::remove_all(dir, ec);  // pages of earlier picks
+        json model = nullptr;
+        auto factory = planner_factory(registry, o.out, s.task, s.planner, s.model, plan, model);
+        if (!factory.ok()) return factory.error();
+        auto env = registry.make(s.task);
+        if (!env.ok()) return env.error();
+        json list = json::array();
+        for (const auto& p : picks) {
+          auto planner = (*factory)();
+          if (!planner.ok()) return planner.error();
+          eval::RecordOptions r;
+          r.seed = p.seed;
+          r.trial = p.trial;
+          r.max_planner_calls = max_calls;
+          r.dir = dir / fmt::format("s{}-t{}", p.seed, p.trial);
+          r.gif = false;  // the viewer shows the frames; a GIF would double the bytes
+          r.html = true;
+          r.max_frames = s.max_frames;
+          r.title = fmt::format("{}  {}  seed {}  trial {}", s.task, s.planner, p.seed, p.trial);
+          auto rec = eval::record_episode(**env, **planner, r);
+          if (!rec.ok()) {
+            return Error{fmt::format("seed {} trial {}: {}", p.seed, p.trial, rec.error().message)};
+          }
+          const eval::EpisodeResult& ep = rec->result;
+          list.push_back({{"seed", p.seed},
+                          {"trial", p.trial},
+                          {"expected", p.expected},
+                          {"outcome", std::string(eval::outcome_key(ep.outcome))},
+                          {"detail", ep.detail},
+                          {"planner_calls", ep.planner_calls},
+                          {"macros", ep.macros},
+                          {"primitive_actions", ep.primitive_actions},
+                          {"subgoal_completion", ep.subgoal_completion},
+                          {"instance_seed", rec->instance_seed},
+                          {"frames", rec->frames},
+                          {"page", cache.rel(rec->page)}});
+        }
+        json eval_paths = json::array();
+        for (const auto& e : s.evals) eval_paths.push_back(e.value("path", ""));
+        const json j = {{"format", "rpn-reproduce-episodes"},
+                        {"version", 1},
+                        {"task", s.task},
+                        {"planner", s.planner},
+                        {"evals", eval_paths},
+                        {"episodes", list}};
+        RPN_RETURN_IF_ERROR(write_file_atomic(index, j.dump(2) + "\n"));
+        return json{{"episodes", list.size()}};
+      });
+  if (!info.ok()) return info.error();
+  auto text = read_file(index);
+  if (!text.ok()) return text.error();
+  json j;
+  try {
+    j = json::parse(*text);
+  } catch (const json::exception& ex) {
+    return Error{fmt::format("{}: not JSON ({})", index.string(), ex.what())};
+  }
+  j["path"] = cache.rel(index);
+  return j;
+}
+
+Result<json> run_episode_stages(StageCache& cache, const envs::TaskRegistry& registry,
+                                const ReproduceOptions& o,
+                                const std::vector<EpisodeStage>& stages) {
+  json all = json::array();
+  for (const auto& s : stages) {
+    auto r = run_episode_stage(cache, registry, o, s);
+    if (!r.ok()) return r.error();
+    all.push_back(std::move(*r));
+  }
+  return all;
 }
 
 }  // namespace rpn::reproduce
@@ -379,6 +539,10 @@ Status write_tables(const ReproduceOptions& o, const StageCache& cache, const Ta
   RPN_RETURN_IF_ERROR(write_file_atomic(result.table_md, tables.markdown));
   RPN_RETURN_IF_ERROR(write_file_atomic(result.table_json, result.table.dump(2) + "\n"));
   RPN_RETURN_IF_ERROR(write_file_atomic(result.report_html, tables.html));
+  // The paper's numbers beside the report, so that its links resolve wherever DIR is moved.
+  auto paper = read_file(o.paper);
+  if (!paper.ok()) return paper.error();
+  RPN_RETURN_IF_ERROR(write_file_atomic(o.out / "paper.json", *paper));
   cache.log(fmt::format("wrote {}, {}, {} ({} of {} stages reused, {:.1f} s)",
                         result.table_md.string(), result.table_json.string(),
                         result.report_html.string(), reused, result.stages.size(),

@@ -1,7 +1,8 @@
 #pragma once
-// The data, training and evaluation stages that `rpn reproduce grid` and `rpn reproduce kitchen`
-// share, each one StageCache stage around a library call (data::generate_dataset,
-// train::train_model, eval::evaluate). The pipelines only choose tasks, sizes and file names.
+// The data, training, evaluation and example-episode stages that `rpn reproduce grid` and `rpn
+// reproduce kitchen` share, each one StageCache stage around a library call
+// (data::generate_dataset, train::train_model, eval::evaluate, eval::record_episode). The pipelines
+// only choose tasks, sizes and file names.
 
 #include <cstdint>
 #include <filesystem>
@@ -82,9 +83,10 @@ Result<nlohmann::json> run_train_stage(StageCache& cache, const ReproduceOptions
                                        TrainData& data, const TrainStage& stage);
 
 // Every stage, up to options.train_jobs (default options.workers) of them at once, each with
-// max(1, workers / jobs) torch threads (docs/decisions.md R-13): a model's weights do not depend on the threads, so the results are
-// those of the stages run one after another. Returns the infos by TrainStage::dir; on an error,
-// the running stages finish (their work is kept) and the first error in stage order is returned.
+// max(1, workers / jobs) torch threads (docs/decisions.md R-13): a model's weights do not depend on
+// the threads, so the results are those of the stages run one after another. Returns the infos by
+// TrainStage::dir; on an error, the running stages finish (their work is kept) and the first error
+// in stage order is returned.
 Result<std::map<std::string, nlohmann::json>> run_train_stages(
     StageCache& cache, const ReproduceOptions& options, TrainData& data,
     const std::vector<TrainStage>& stages);
@@ -109,6 +111,41 @@ struct EvalStage {
 Result<nlohmann::json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registry,
                                       const ReproduceOptions& options, const EvalStage& stage);
 
+// ---- example episodes -------------------------------------------------------------------------
+
+// A trial to show: evaluation seed, trial, and the outcome the evaluation recorded ("success",
+// "no_prec", ...).
+struct EpisodePick {
+  uint64_t seed = 0;
+  int trial = 0;
+  std::string expected;
+};
+
+// From one task's evaluation results (eval::report_to_json files, in seed order): the first
+// success, then the first listed trial of each failure kind in eval::kAllOutcomes order. A
+// success is a trial absent from the `failures` list; when that list was cut short
+// (EvalReport::kMaxListedFailures), only trials before its last entry count.
+std::vector<EpisodePick> pick_episodes(const std::vector<nlohmann::json>& evals);
+
+struct EpisodeStage {
+  std::string task;                   // the registered task
+  std::string planner;                // "rpn", ... or "oracle"
+  nlohmann::json model;               // train stage info; null for the oracle
+  std::vector<nlohmann::json> evals;  // its results JSONs (run_eval_stage), seed order
+  int max_frames = 150;               // per episode (eval::RecordOptions::max_frames)
+};
+
+// "episodes <task> <planner>": every pick replayed with eval::record_episode into
+// episodes/<task>-<planner>/s<seed>-t<trial>/ (frames and index.html, a viewer), listed in
+// episodes/<task>-<planner>/index.json (docs/data-format.md). Returns that index plus "path".
+Result<nlohmann::json> run_episode_stage(StageCache& cache, const envs::TaskRegistry& registry,
+                                         const ReproduceOptions& options,
+                                         const EpisodeStage& stage);
+// Every stage in order; their indexes as a JSON array (the tables' `episodes`).
+Result<nlohmann::json> run_episode_stages(StageCache& cache, const envs::TaskRegistry& registry,
+                                          const ReproduceOptions& options,
+                                          const std::vector<EpisodeStage>& stages);
+
 }  // namespace rpn::reproduce
 
 namespace rpn::reproduce {
@@ -128,7 +165,8 @@ Status check_paper_layout(const std::vector<std::string>& columns,
 nlohmann::json run_provenance(const ReproduceOptions& options);
 
 // The tables of a finished pipeline: fills `result` (stages, tables, timing) and writes
-// table.md, table.json and report.html atomically into options.out.
+// table.md, table.json, report.html and paper.json (a copy of options.paper, which the report
+// links) atomically into options.out.
 struct Tables;
 Status write_tables(const ReproduceOptions& options, const StageCache& cache, const Tables& tables,
                     double wall_seconds, ReproduceResult& result);

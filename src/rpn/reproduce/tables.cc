@@ -13,12 +13,12 @@ using nlohmann::json;
 
 const std::vector<GridColumn>& grid_columns() {
   static const std::vector<GridColumn> columns = {
-      {"doorkey-d2", "doorkey-d2", "doorkey", "DoorKey D=2 (train)", "DK D=2"},
-      {"doorkey-d4", "doorkey-d4", "doorkey", "DoorKey D=4", "DK D=4"},
-      {"doorkey-d6", "doorkey-d6", "doorkey", "DoorKey D=6", "DK D=6"},
-      {"roomgoal-kd", "roomgoal-kd", "roomgoal", "RoomGoal k-d (train)", "RG k-d"},
-      {"roomgoal-dg", "roomgoal-dg", "roomgoal", "RoomGoal d-g (train)", "RG d-g"},
-      {"roomgoal-kdg", "roomgoal-kdg", "roomgoal", "RoomGoal k-d-g", "RG k-d-g"},
+      {"doorkey-d2", "doorkey-d2", "doorkey", "DoorKey D=2 (train)", "2", 2},
+      {"doorkey-d4", "doorkey-d4", "doorkey", "DoorKey D=4", "4", 4},
+      {"doorkey-d6", "doorkey-d6", "doorkey", "DoorKey D=6", "6", 6},
+      {"roomgoal-kd", "roomgoal-kd", "roomgoal", "RoomGoal k-d (train)", "k-d (train)", 0},
+      {"roomgoal-dg", "roomgoal-dg", "roomgoal", "RoomGoal d-g (train)", "d-g (train)", 0},
+      {"roomgoal-kdg", "roomgoal-kdg", "roomgoal", "RoomGoal k-d-g", "k-d-g", 0},
   };
   return columns;
 }
@@ -222,43 +222,84 @@ std::string grid_markdown(const TableInputs& in, const json& j, const viz::HtmlT
 std::string grid_html(const TableInputs& in, const GridCells& g, const json& j,
                       const viz::HtmlTable& success, const viz::HtmlTable& breakdown,
                       const std::vector<std::string>& notes) {
+  const auto& cols = grid_columns();
+  const std::string cmd = made_by(in.provenance);
   viz::HtmlReport r(fmt::format("rpn reproduce grid: {} scale", in.scale.name));
-  r.paragraph(fmt::format("{} — revision {}, {}.", in.provenance.value("command", ""),
-                          in.provenance.value("git_revision", "unknown"),
-                          in.provenance.value("time_utc", "")));
-  r.heading("Success rate per column");
+  report_head(r, in.provenance);
+  // Success against difficulty: one figure per domain, every planner, the paper's markers.
+  r.heading("Success against task difficulty");
+  r.begin_row();
+  for (const char* domain : {"doorkey", "roomgoal"}) {
+    const bool doorkey = std::string(domain) == "doorkey";
+    std::vector<SuccessCurve> curves;
+    std::vector<std::string> categories;
+    std::vector<viz::Link> files = {{"paper.json", ""}};
+    for (const auto& p : g.rows) {
+      SuccessCurve c{planner_title(p), planner_color(p), {}, {}, {}};
+      auto pit = in.paper.success.find(p);
+      for (size_t k = 0; k < cols.size(); ++k) {
+        if (cols[k].domain != domain) continue;
+        c.x.push_back(doorkey ? cols[k].doors : static_cast<double>(c.x.size()));
+        c.ours.push_back(g.success.at(p)[k]);
+        c.paper.push_back(pit == in.paper.success.end()
+                              ? std::nullopt
+                              : std::optional<Cell>(Cell{pit->second[k], 0.0}));
+        files.push_back({in.evals.at(cols[k].key + " " + p)["path"].get<std::string>(), ""});
+      }
+      curves.push_back(std::move(c));
+    }
+    for (const auto& c : cols) {
+      if (c.domain == domain && !doorkey) categories.push_back(c.axis);
+    }
+    const std::string title =
+        doorkey ? "DoorKey: success against doors to open D" : "RoomGoal: success per task";
+    const std::string what =
+        doorkey ? fmt::format(
+                      "Success rate on DoorKey with D doors to open (models trained on "
+                      "D=2 only), every planner: ours as mean ± standard error over {} "
+                      "evaluation seeds x {} trials (dots, joined), the paper's value as "
+                      "a hollow diamond of the same colour (the paper gives no error "
+                      "bars). The oracle is the ground-truth upper bound.",
+                      in.scale.seeds, in.scale.trials)
+                : fmt::format(
+                      "Success rate on the RoomGoal tasks (models trained on a k-d / d-g "
+                      "mix; k-d-g composes both), ours mean ± se over {} seeds x {} "
+                      "trials, the paper's value as a hollow diamond.",
+                      in.scale.seeds, in.scale.trials);
+    r.figure(viz::line_chart_svg(
+                 success_chart(title, doorkey ? "doors to open D" : "task", categories, curves)),
+             what + " " + cmd, files);
+  }
+  r.end_row();
   r.table(success);
-  std::vector<std::string> groups;
-  for (const auto& c : grid_columns()) groups.push_back(c.short_title);
-  std::vector<BarRow> bars;
-  for (const auto& p : g.rows) {
-    BarRow b{planner_title(p) + ": success (%)", g.success.at(p), std::nullopt};
-    if (auto pit = in.paper.success.find(p); pit != in.paper.success.end()) {
-      b.paper.emplace(pit->second.begin(), pit->second.end());
+  // The D=6 breakdown as stacked bars, ours beside the paper's.
+  r.heading("DoorKey D=6: how episodes end");
+  {
+    std::vector<viz::Link> files = {{"paper.json", ""}};
+    for (const auto& p : g.rows) {
+      files.push_back({in.evals.at("doorkey-d6 " + p)["path"].get<std::string>(), ""});
     }
-    bars.push_back(b);
+    r.figure(viz::stacked_bar_chart_svg(breakdown_chart(
+                 "DoorKey D=6: outcome of every episode", in.paper.breakdown_columns, g.rows,
+                 g.breakdown, in.paper.doorkey_d6_breakdown)),
+             fmt::format("Share of DoorKey D=6 episodes per outcome, per planner: ours (solid, "
+                         "mean over the seeds; the tooltip gives ± se) beside the paper's "
+                         "(faded; a category the paper's model cannot raise counts 0). Success, "
+                         "then the failure kinds: {} {}",
+                         outcome_legend(), cmd),
+             files);
   }
-  bar_chart_row(r, groups, "success %", bars);
-  r.heading("DoorKey D=6 error breakdown");
   r.table(breakdown);
-  std::vector<std::string> bgroups;
-  for (const auto& b : in.paper.breakdown_columns) bgroups.push_back(breakdown_title(b));
-  bars.clear();
-  for (const auto& p : g.rows) {
-    BarRow b{planner_title(p) + ": D=6 outcomes (%)", g.breakdown.at(p), std::nullopt};
-    if (auto pit = in.paper.doorkey_d6_breakdown.find(p);
-        pit != in.paper.doorkey_d6_breakdown.end()) {
-      b.paper = pit->second;
-    }
-    bars.push_back(b);
-  }
-  bar_chart_row(r, bgroups, "% of episodes", bars);
-  r.heading("Training curves");
-  r.paragraph(
-      "Loss (sum of the head means) per epoch from each run's metrics.jsonl: training solid, "
-      "held-out validation dashed (same colour). DK = DoorKey, RG = RoomGoal in the charts.");
-  training_curves(r, in.metrics, {"doorkey", "roomgoal"}, learned_planners());
-  report_tail(r, notes, in.stages, j["provenance"]);
+  episode_section(
+      r, in.episodes,
+      "Episode viewers (frames, and beside each planner call its regression trace, subgoal "
+      "and the controller's outcome) for one success and one episode of each failure kind "
+      "that occurred, replayed from the evaluation (same seed and trial; a replay ending "
+      "otherwise than the evaluation recorded says so).");
+  training_figures(r, in.metrics, in.models, {"doorkey", "roomgoal"}, learned_planners(), cmd);
+  std::vector<std::string> evals;
+  for (const auto& [key, e] : in.evals) evals.push_back(e["path"].get<std::string>());
+  report_tail(r, notes, in.stages, source_links(evals, in.models, in.episodes), j["provenance"]);
   return r.html();
 }
 

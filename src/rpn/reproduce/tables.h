@@ -17,11 +17,12 @@ namespace rpn::reproduce {
 
 // A column of the paper's grid table and the task that measures it.
 struct GridColumn {
-  std::string key;          // the paper file's column name, "doorkey-d6"
-  std::string task;         // the registered task
-  std::string domain;       // whose models it evaluates: "doorkey" / "roomgoal"
-  std::string title;        // "DoorKey D=6"
-  std::string short_title;  // "DK D=6" (chart axes)
+  std::string key;     // the paper file's column name, "doorkey-d6"
+  std::string task;    // the registered task
+  std::string domain;  // whose models it evaluates: "doorkey" / "roomgoal"
+  std::string title;   // "DoorKey D=6"
+  std::string axis;    // its label on the success figure's x axis: "6", "k-d (train)"
+  int doors = 0;       // DoorKey: D, the figure's x; RoomGoal: 0 (a categorical axis)
 };
 // doorkey-d2, -d4, -d6, roomgoal-kd, -dg, -kdg (grid.md 10).
 const std::vector<GridColumn>& grid_columns();
@@ -36,7 +37,8 @@ struct TableInputs {
   std::map<std::string, nlohmann::json> models;  // "doorkey-rpn" -> stage info (path, sha256)
   std::map<std::string, std::vector<nlohmann::json>> metrics;  // "doorkey-rpn" -> metrics.jsonl
   std::vector<StageResult> stages;
-  nlohmann::json provenance;  // provenance_json + "seeds"
+  nlohmann::json provenance;                          // provenance_json + "seeds"
+  nlohmann::json episodes = nlohmann::json::array();  // example episode sets (episodes.h)
 };
 
 struct Tables {

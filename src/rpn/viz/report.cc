@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 namespace rpn::viz {
 
@@ -40,17 +41,93 @@ std::string line_el(double x1, double y1, double x2, double y2, std::string_view
       x1, y1, x2, y2, stroke, width, extra);
 }
 
-// Legend entries in one row starting at (x, y).
-std::string legend(double x, double y,
-                   const std::vector<std::pair<std::string, std::string>>& items) {
+std::string svg_open(double width, double height, std::string_view title) {
+  return fmt::format(
+             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" "
+             "viewBox=\"0 0 {:.0f} {:.0f}\" font-family=\"sans-serif\" role=\"img\">\n",
+             width, height, width, height) +
+         "<title>" + html_escape(title) + "</title>\n" +
+         text_el(width / 2, 16, title, "middle", 13, "font-weight=\"bold\"");
+}
+
+// A marker centred at (x, y) with a tooltip.
+std::string marker_el(Marker m, double x, double y, double r, std::string_view color,
+                      std::string_view tip) {
+  const std::string c = html_escape(color);
+  const std::string t = "<title>" + html_escape(tip) + "</title>";
+  switch (m) {
+    case Marker::kNone:
+      return "";
+    case Marker::kCircle:
+      return fmt::format(
+          "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{:.1f}\" fill=\"{}\">{}</circle>\n", x, y, r, c,
+          t);
+    case Marker::kRing:
+      return fmt::format(
+          "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{:.1f}\" fill=\"none\" stroke=\"{}\" "
+          "stroke-width=\"1.6\">{}</circle>\n",
+          x, y, r, c, t);
+    case Marker::kDiamond:
+      return fmt::format(
+          "<path d=\"M{0:.1f} {1:.1f}L{2:.1f} {3:.1f}L{0:.1f} {4:.1f}L{5:.1f} {3:.1f}Z\" "
+          "fill=\"#fff\" stroke=\"{6}\" stroke-width=\"1.6\">{7}</path>\n",
+          x, y - r, x + r, y, y + r, x - r, c, t);
+  }
+  return "";
+}
+
+// Legend entries wrapped into rows of at most `width` px, the first row's baseline at y. Returns
+// the SVG and the number of rows.
+struct LegendItem {
+  std::string name, color;
+  Marker marker = Marker::kNone;
+  bool line = false, dashed = false, swatch = false;
+};
+
+double legend_item_width(const LegendItem& it) {
+  return 34.0 + 6.2 * static_cast<double>(it.name.size());
+}
+
+int legend_rows(const std::vector<LegendItem>& items, double width) {
+  int rows = items.empty() ? 0 : 1;
+  double x = 0;
+  for (const auto& it : items) {
+    const double w = legend_item_width(it);
+    if (x > 0 && x + w > width) ++rows, x = 0;
+    x += w;
+  }
+  return rows;
+}
+
+std::string legend(double left, double y, double width, const std::vector<LegendItem>& items) {
   std::string out;
-  for (const auto& [name, color] : items) {
-    out += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"10\" height=\"10\" fill=\"{}\"/>\n",
-                       x, y - 9, html_escape(color));
-    out += text_el(x + 14, y, name, "start", 11);
-    x += 24 + 6.5 * static_cast<double>(name.size());
+  double x = 0;
+  for (const auto& it : items) {
+    const double w = legend_item_width(it);
+    if (x > 0 && x + w > width) y += 16, x = 0;
+    const double sx = left + x;
+    if (it.swatch) {
+      out +=
+          fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"12\" height=\"10\" fill=\"{}\"/>\n",
+                      sx + 4, y - 9, html_escape(it.color));
+    }
+    if (it.line) {
+      out += line_el(sx, y - 4, sx + 20, y - 4, it.color, 1.8,
+                     it.dashed ? "stroke-dasharray=\"5,3\"" : "");
+    }
+    out += marker_el(it.marker, sx + 10, y - 4, it.marker == Marker::kRing ? 4.5 : 3.5, it.color,
+                     it.name);
+    out += text_el(sx + 24, y, it.name, "start", 11);
+    x += w;
   }
   return out;
+}
+
+// The width attribute of an <svg> element's opening tag (0 when absent).
+double svg_width(const std::string& svg) {
+  const size_t p = svg.find("width=\"");
+  if (p == std::string::npos) return 0;
+  return std::atof(svg.c_str() + p + 7);
 }
 
 }  // namespace
@@ -82,118 +159,136 @@ std::string html_escape(std::string_view text) {
   return out;
 }
 
-std::string bar_chart_svg(const BarChart& chart) {
-  const double y_max = chart.y_max > 0 ? chart.y_max : 1.0;
-  const size_t groups = chart.groups.size();
-  const size_t series = std::max<size_t>(chart.series.size(), 1);
-  const double left = 52, right = 12, top = 34, bottom = 58;
-  const double plot_w = std::max(
-      240.0, 34.0 * static_cast<double>(series * groups) + 18.0 * static_cast<double>(groups));
-  const double plot_h = 210;
-  const double width = left + plot_w + right, height = top + plot_h + bottom;
-  auto y_of = [&](double v) { return top + plot_h * (1.0 - std::clamp(v, 0.0, y_max) / y_max); };
-
-  std::string out = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" "
-      "viewBox=\"0 0 {:.0f} {:.0f}\" font-family=\"sans-serif\" role=\"img\">\n",
-      width, height, width, height);
-  out += "<title>" + html_escape(chart.title) + "</title>\n";
-  out += text_el(width / 2, 16, chart.title, "middle", 13, "font-weight=\"bold\"");
-  // Axis, grid and ticks.
-  const double step = nice_step(y_max, 5);
-  for (double t = 0; t <= y_max + 1e-9; t += step) {
-    const double y = y_of(t);
-    out += line_el(left, y, left + plot_w, y, "#e0e0e0");
-    out += text_el(left - 5, y + 4, num(t), "end", 10);
-  }
-  out += line_el(left, top, left, top + plot_h, "#333");
-  out += line_el(left, top + plot_h, left + plot_w, top + plot_h, "#333");
-  out += text_el(12, top + plot_h / 2, chart.y_label, "middle", 11,
-                 fmt::format("transform=\"rotate(-90 12 {:.1f})\"", top + plot_h / 2));
-  // Bars.
-  const double group_w = groups > 0 ? plot_w / static_cast<double>(groups) : plot_w;
-  const double bar_w = group_w * 0.8 / static_cast<double>(series);
-  for (size_t g = 0; g < groups; ++g) {
-    const double gx = left + group_w * static_cast<double>(g) + group_w * 0.1;
-    for (size_t s = 0; s < chart.series.size(); ++s) {
-      const auto& ser = chart.series[s];
-      if (g >= ser.values.size() || !ser.values[g].has_value()) continue;
-      const double v = *ser.values[g];
-      const double x = gx + bar_w * static_cast<double>(s);
-      const double y = y_of(v);
-      out += fmt::format(
-          "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\">"
-          "<title>{}: {} = {}</title></rect>\n",
-          x, y, std::max(bar_w - 1.0, 1.0), top + plot_h - y, html_escape(ser.color),
-          html_escape(ser.name), html_escape(chart.groups[g]), num(v));
-      const double err = g < ser.errors.size() ? ser.errors[g] : 0.0;
-      if (err > 0) {
-        const double cx = x + bar_w / 2, y1 = y_of(v - err), y2 = y_of(v + err);
-        out += line_el(cx, y1, cx, y2, "#000");
-        out += line_el(cx - 3, y1, cx + 3, y1, "#000");
-        out += line_el(cx - 3, y2, cx + 3, y2, "#000");
-      }
-      out += text_el(x + bar_w / 2, y - 3, fmt::format("{:.1f}", v), "middle", 8);
-    }
-    out += text_el(left + group_w * (static_cast<double>(g) + 0.5), top + plot_h + 16,
-                   chart.groups[g], "middle", 11);
-  }
-  std::vector<std::pair<std::string, std::string>> items;
-  for (const auto& s : chart.series) items.emplace_back(s.name, s.color);
-  out += legend(left, height - 14, items);
-  out += "</svg>\n";
-  return out;
-}
-
 std::string line_chart_svg(const LineChart& chart) {
+  const bool cat = !chart.x_categories.empty();
+  const bool log_y = chart.log_y;
+  auto usable = [&](double x, double y) {
+    return std::isfinite(x) && std::isfinite(y) && (!log_y || y > 0);
+  };
+  // Data ranges, error bars included.
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
   double y_lo = x_lo, y_hi = -x_lo;
   for (const auto& s : chart.series) {
-    for (const auto& [x, y] : s.points) {
-      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+    for (size_t i = 0; i < s.points.size(); ++i) {
+      const auto [x, y] = s.points[i];
+      if (!usable(x, y)) continue;
+      const double e = i < s.errors.size() ? std::abs(s.errors[i]) : 0.0;
       x_lo = std::min(x_lo, x);
       x_hi = std::max(x_hi, x);
-      y_lo = std::min(y_lo, y);
-      y_hi = std::max(y_hi, y);
+      y_lo = std::min(y_lo, log_y || y - e <= 0 ? y : y - e);
+      y_hi = std::max(y_hi, y + e);
     }
   }
-  if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
-  if (x_hi <= x_lo) x_hi = x_lo + 1;
-  if (y_hi <= y_lo) y_hi = y_lo + 1;
-  const double y_step = nice_step(y_hi - y_lo, 5);
-  y_lo = std::floor(y_lo / y_step) * y_step;
-  y_hi = std::ceil(y_hi / y_step) * y_step;
-  const double x_step = std::max(nice_step(x_hi - x_lo, 6), 1e-12);
+  if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1, y_lo = log_y ? 0.1 : 0, y_hi = 1;
+  if (cat) {
+    x_lo = -0.5;
+    x_hi = static_cast<double>(chart.x_categories.size()) - 0.5;
+  } else {
+    if (x_hi <= x_lo) x_lo -= 0.5, x_hi += 0.5;
+    const double pad = 0.06 * (x_hi - x_lo);
+    x_lo -= pad;
+    x_hi += pad;
+  }
+  if (chart.y_min) y_lo = *chart.y_min;
+  if (chart.y_max) y_hi = *chart.y_max;
 
-  const double left = 52, right = 12, top = 34, bottom = 58, plot_w = 330, plot_h = 170;
-  const double width = left + plot_w + right, height = top + plot_h + bottom;
+  // The y axis: linear with round ticks, or log10 with decade (and 2, 5) ticks.
+  std::vector<double> y_ticks;
+  double ly_lo = 0, ly_hi = 1;
+  if (log_y) {
+    ly_lo = std::floor(std::log10(y_lo) + 1e-9);
+    ly_hi = std::ceil(std::log10(y_hi) - 1e-9);
+    if (ly_hi <= ly_lo) ly_hi = ly_lo + 1;
+    const bool minor = ly_hi - ly_lo <= 2;
+    for (double d = ly_lo; d <= ly_hi + 1e-9; ++d) {
+      for (double m : {1.0, 2.0, 5.0}) {
+        if (m != 1.0 && (!minor || d >= ly_hi)) continue;
+        y_ticks.push_back(m * std::pow(10.0, d));
+      }
+    }
+  } else {
+    if (y_hi <= y_lo) y_hi = y_lo + 1;
+    const double step = nice_step(y_hi - y_lo, 5);
+    if (!chart.y_min) y_lo = std::floor(y_lo / step) * step;
+    if (!chart.y_max) y_hi = std::ceil(y_hi / step) * step;
+    for (double t = y_lo; t <= y_hi + step * 1e-6; t += step) y_ticks.push_back(t);
+  }
+
+  // Legend: the series' entries, then the extra ones.
+  std::vector<LegendItem> items;
+  for (const auto& s : chart.series) {
+    if (s.in_legend) items.push_back({s.name, s.color, s.marker, s.line, s.dashed, false});
+  }
+  for (const auto& e : chart.extra_legend) {
+    items.push_back({e.name, e.color, e.marker, e.line, e.dashed, false});
+  }
+  const double left = 58, right = 14, top = 34;
+  const double plot_w = chart.plot_width, plot_h = chart.plot_height;
+  const double width = left + plot_w + right;
+  const int rows = legend_rows(items, plot_w);
+  const double bottom = 44 + 16.0 * rows;
+  const double height = top + plot_h + bottom;
   auto x_of = [&](double x) { return left + plot_w * (x - x_lo) / (x_hi - x_lo); };
-  auto y_of = [&](double y) { return top + plot_h * (1.0 - (y - y_lo) / (y_hi - y_lo)); };
+  auto y_of = [&](double y) {
+    const double f = log_y ? (std::log10(std::max(y, 1e-300)) - ly_lo) / (ly_hi - ly_lo)
+                           : (y - y_lo) / (y_hi - y_lo);
+    return top + plot_h * (1.0 - std::clamp(f, 0.0, 1.0));
+  };
+  // Horizontal offsets of the slots, centred on each x.
+  std::map<int, double> offset;
+  for (const auto& s : chart.series) {
+    if (s.slot >= 0) offset[s.slot] = 0;
+  }
+  {
+    int k = 0;
+    const double n = static_cast<double>(offset.size());
+    for (auto& [slot, dx] : offset) dx = (k++ - (n - 1) / 2) * chart.dodge;
+  }
 
-  std::string out = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" "
-      "viewBox=\"0 0 {:.0f} {:.0f}\" font-family=\"sans-serif\" role=\"img\">\n",
-      width, height, width, height);
-  out += "<title>" + html_escape(chart.title) + "</title>\n";
-  out += text_el(width / 2, 16, chart.title, "middle", 13, "font-weight=\"bold\"");
-  for (double t = y_lo; t <= y_hi + y_step * 1e-6; t += y_step) {
+  std::string out = svg_open(width, height, chart.title);
+  // Grid, ticks and axes.
+  for (double t : y_ticks) {
     out += line_el(left, y_of(t), left + plot_w, y_of(t), "#e0e0e0");
     out += text_el(left - 5, y_of(t) + 4, num(t), "end", 10);
   }
-  for (double t = std::ceil(x_lo / x_step) * x_step; t <= x_hi + x_step * 1e-6; t += x_step) {
-    out += line_el(x_of(t), top + plot_h, x_of(t), top + plot_h + 4, "#333");
-    out += text_el(x_of(t), top + plot_h + 15, num(t), "middle", 10);
+  if (cat) {
+    for (size_t i = 0; i < chart.x_categories.size(); ++i) {
+      const double x = x_of(static_cast<double>(i));
+      out += line_el(x, top + plot_h, x, top + plot_h + 4, "#333");
+      out += text_el(x, top + plot_h + 15, chart.x_categories[i], "middle", 10);
+    }
+  } else {
+    const double x_step = std::max(nice_step(x_hi - x_lo, 6), chart.x_integer ? 1.0 : 1e-12);
+    for (double t = std::ceil(x_lo / x_step) * x_step; t <= x_hi + x_step * 1e-6; t += x_step) {
+      out += line_el(x_of(t), top + plot_h, x_of(t), top + plot_h + 4, "#333");
+      out += text_el(x_of(t), top + plot_h + 15, num(t), "middle", 10);
+    }
   }
   out += line_el(left, top, left, top + plot_h, "#333");
   out += line_el(left, top + plot_h, left + plot_w, top + plot_h, "#333");
   out += text_el(left + plot_w / 2, top + plot_h + 30, chart.x_label, "middle", 11);
-  out += text_el(12, top + plot_h / 2, chart.y_label, "middle", 11,
-                 fmt::format("transform=\"rotate(-90 12 {:.1f})\"", top + plot_h / 2));
+  out += text_el(14, top + plot_h / 2, chart.y_label, "middle", 11,
+                 fmt::format("transform=\"rotate(-90 14 {:.1f})\"", top + plot_h / 2));
+
+  // Lines first, then error bars, then markers on top, in one group (class "data").
+  auto px = [&](const LineSeries& s, double x) {
+    auto it = offset.find(s.slot);
+    return x_of(x) + (it == offset.end() ? 0.0 : it->second);
+  };
+  auto x_text = [&](double x) {
+    if (cat) {
+      const long i = std::lround(x);
+      if (i >= 0 && static_cast<size_t>(i) < chart.x_categories.size())
+        return chart.x_categories[static_cast<size_t>(i)];
+    }
+    return num(x);
+  };
+  out += "<g class=\"data\">\n";
   for (const auto& s : chart.series) {
+    if (!s.line) continue;
     std::string pts;
     for (const auto& [x, y] : s.points) {
-      if (!std::isfinite(x) || !std::isfinite(y)) continue;
-      pts += fmt::format("{:.1f},{:.1f} ", x_of(x), y_of(y));
+      if (usable(x, y)) pts += fmt::format("{:.1f},{:.1f} ", px(s, x), y_of(y));
     }
     if (pts.empty()) continue;
     out += fmt::format(
@@ -201,19 +296,114 @@ std::string line_chart_svg(const LineChart& chart) {
         "<title>{}</title></polyline>\n",
         html_escape(s.color), s.dashed ? "stroke-dasharray=\"5,3\" " : "", pts,
         html_escape(s.name));
-    for (const auto& [x, y] : s.points) {
-      if (!std::isfinite(x) || !std::isfinite(y)) continue;
-      out += fmt::format(
-          "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"2.2\" fill=\"{}\"><title>{} {}: {}</title>"
-          "</circle>\n",
-          x_of(x), y_of(y), html_escape(s.color), html_escape(s.name), num(x), num(y));
+  }
+  for (const auto& s : chart.series) {
+    for (size_t i = 0; i < s.points.size() && i < s.errors.size(); ++i) {
+      const auto [x, y] = s.points[i];
+      const double e = std::abs(s.errors[i]);
+      if (!usable(x, y) || !(e > 0)) continue;
+      const double cx = px(s, x), y1 = y_of(y - e), y2 = y_of(y + e);
+      out += line_el(cx, y1, cx, y2, s.color, 1.2);
+      out += line_el(cx - 3, y1, cx + 3, y1, s.color, 1.2);
+      out += line_el(cx - 3, y2, cx + 3, y2, s.color, 1.2);
     }
   }
-  std::vector<std::pair<std::string, std::string>> items;
   for (const auto& s : chart.series) {
-    if (s.in_legend) items.emplace_back(s.name, s.color);
+    for (size_t i = 0; i < s.points.size(); ++i) {
+      const auto [x, y] = s.points[i];
+      if (!usable(x, y)) continue;
+      const double e = i < s.errors.size() ? std::abs(s.errors[i]) : 0.0;
+      const std::string tip = fmt::format("{} {}: {}{}", s.name, x_text(x), num(y),
+                                          e > 0 ? " ± " + num(e) : std::string());
+      out += marker_el(s.marker == Marker::kNone ? Marker::kCircle : s.marker, px(s, x), y_of(y),
+                       s.marker == Marker::kNone ? 0.0 : s.marker_size, s.color, tip);
+    }
   }
-  out += legend(left, height - 10, items);
+  out += "</g>\n";
+  out += legend(left, top + plot_h + 48, plot_w, items);
+  out += "</svg>\n";
+  return out;
+}
+
+std::string stacked_bar_chart_svg(const StackedBarChart& chart) {
+  const double y_max = chart.y_max > 0 ? chart.y_max : 1.0;
+  constexpr double kBar = 30, kInGroup = 3, kBetween = 18, kLabelMin = 11;  // px
+  // Bar positions: bars of one group adjacent, a gap between groups.
+  std::vector<double> bar_x;
+  struct Group {
+    std::string name;
+    double x0, x1;
+  };
+  std::vector<Group> groups;
+  double x = kBetween / 2;
+  for (size_t b = 0; b < chart.bars.size(); ++b) {
+    const bool same = !groups.empty() && groups.back().name == chart.bars[b].group;
+    if (!same) {
+      if (!groups.empty()) x += kBetween - kInGroup;
+      groups.push_back({chart.bars[b].group, x, x});
+    }
+    bar_x.push_back(x);
+    groups.back().x1 = x + kBar;
+    x += kBar + kInGroup;
+  }
+  std::vector<LegendItem> items;
+  for (size_t s = 0; s < chart.segments.size(); ++s) {
+    items.push_back({chart.segments[s], s < chart.colors.size() ? chart.colors[s] : "#888",
+                     Marker::kNone, false, false, true});
+  }
+  const double left = 52, right = 12, top = 34, plot_h = chart.plot_height;
+  const double plot_w = std::max(420.0, x + kBetween / 2 - kInGroup);
+  const double width = left + plot_w + right;
+  const int rows = legend_rows(items, plot_w);
+  const double height = top + plot_h + 44 + 16.0 * rows;
+  auto y_of = [&](double v) { return top + plot_h * (1.0 - std::clamp(v, 0.0, y_max) / y_max); };
+
+  std::string out = svg_open(width, height, chart.title);
+  const double step = nice_step(y_max, 5);
+  for (double t = 0; t <= y_max + 1e-9; t += step) {
+    out += line_el(left, y_of(t), left + plot_w, y_of(t), "#e0e0e0");
+    out += text_el(left - 5, y_of(t) + 4, num(t), "end", 10);
+  }
+  out += line_el(left, top, left, top + plot_h, "#333");
+  out += line_el(left, top + plot_h, left + plot_w, top + plot_h, "#333");
+  out += text_el(12, top + plot_h / 2, chart.y_label, "middle", 11,
+                 fmt::format("transform=\"rotate(-90 12 {:.1f})\"", top + plot_h / 2));
+  out += "<g class=\"data\">\n";
+  for (size_t b = 0; b < chart.bars.size(); ++b) {
+    const StackedBar& bar = chart.bars[b];
+    const double bx = left + bar_x[b];
+    double base = 0;
+    for (size_t s = 0; s < chart.segments.size() && s < bar.values.size(); ++s) {
+      if (!bar.values[s] || !(*bar.values[s] > 0)) continue;
+      const double v = *bar.values[s];
+      const double y0 = y_of(base), y1 = y_of(base + v);
+      const double err = s < bar.errors.size() ? bar.errors[s] : 0.0;
+      const std::string tip =
+          fmt::format("{}{}{}: {} {:.1f}{} %", bar.group, bar.label.empty() ? "" : " ", bar.label,
+                      chart.segments[s], v, err > 0 ? fmt::format(" ± {:.1f}", err) : "");
+      out += fmt::format(
+          "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\"{}>"
+          "<title>{}</title></rect>\n",
+          bx, y1, kBar, std::max(y0 - y1, 0.5),
+          html_escape(s < chart.colors.size() ? chart.colors[s] : "#888"),
+          bar.faded ? " fill-opacity=\"0.45\"" : "", html_escape(tip));
+      // The value inside its own segment, only where it fits: nothing else is drawn there.
+      if (y0 - y1 >= kLabelMin) {
+        out += text_el(bx + kBar / 2, (y0 + y1) / 2 + 3.5,
+                       v >= 9.95 ? fmt::format("{:.0f}", v) : fmt::format("{:.1f}", v), "middle", 9,
+                       bar.faded ? "fill=\"#222\"" : "fill=\"#fff\"");
+      }
+      base += v;
+    }
+    if (!bar.label.empty()) {
+      out += text_el(bx + kBar / 2, top + plot_h + 12, bar.label, "middle", 9);
+    }
+  }
+  out += "</g>\n";
+  for (const auto& g : groups) {
+    out += text_el(left + (g.x0 + g.x1) / 2, top + plot_h + 26, g.name, "middle", 11);
+  }
+  out += legend(left, top + plot_h + 44, plot_w, items);
   out += "</svg>\n";
   return out;
 }
@@ -247,12 +437,35 @@ void HtmlReport::table(const HtmlTable& table) {
   body_ += "</tbody></table>\n";
 }
 
-void HtmlReport::bar_chart(const BarChart& chart) {
-  body_ += "<figure>" + bar_chart_svg(chart) + "</figure>\n";
+namespace {
+std::string link_el(const Link& l) {
+  return "<a href=\"" + html_escape(l.href) + "\">" +
+         html_escape(l.text.empty() ? l.href : l.text) + "</a>";
+}
+}  // namespace
+
+void HtmlReport::links(const std::vector<std::pair<Link, std::string>>& items) {
+  body_ += "<ul>\n";
+  for (const auto& [l, note] : items) {
+    body_ += "<li>" + link_el(l);
+    if (!note.empty()) body_.append(" ").append(html_escape(note));
+    body_ += "</li>\n";
+  }
+  body_ += "</ul>\n";
 }
 
-void HtmlReport::line_chart(const LineChart& chart) {
-  body_ += "<figure>" + line_chart_svg(chart) + "</figure>\n";
+void HtmlReport::figure(const std::string& svg, std::string_view caption,
+                        const std::vector<Link>& data) {
+  const double w = svg_width(svg);
+  body_ += w > 0 ? fmt::format("<figure style=\"width:{:.0f}px\">", w) : "<figure>";
+  body_ += svg + "<figcaption>" + html_escape(caption);
+  if (!data.empty()) {
+    body_ += fmt::format("<details><summary>data: {} file{}</summary>", data.size(),
+                         data.size() == 1 ? "" : "s");
+    for (size_t i = 0; i < data.size(); ++i) body_ += (i ? ", " : "") + link_el(data[i]);
+    body_ += "</details>";
+  }
+  body_ += "</figcaption></figure>\n";
 }
 
 void HtmlReport::begin_row() { body_ += "<div class=\"row\">\n"; }
@@ -262,13 +475,15 @@ std::string HtmlReport::html() const {
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
          html_escape(title_) +
          "</title>\n<style>\n"
-         "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}\n"
+         "body{font-family:sans-serif;max-width:1280px;margin:2em auto;padding:0 1em;color:#222}\n"
          "table{border-collapse:collapse;margin:1em 0;font-size:14px}\n"
          "th,td{border:1px solid #ccc;padding:4px 8px;text-align:right}\n"
          "thead th{background:#f0f0f0;text-align:center}tbody th{text-align:left}\n"
          "caption{caption-side:top;text-align:left;font-weight:bold;padding:4px 0}\n"
-         "figure{display:inline-block;margin:0.5em}\n"
-         ".row{display:flex;flex-wrap:wrap}\n"
+         "figure{display:inline-block;vertical-align:top;margin:0.5em 1em 1em 0}\n"
+         "figcaption{font-size:13px;color:#333;line-height:1.35}\n"
+         "details{font-size:12px;margin-top:3px}summary{cursor:pointer;color:#555}\n"
+         ".row{display:flex;flex-wrap:wrap;align-items:flex-start}\n"
          "pre{background:#f7f7f7;padding:0.5em;overflow-x:auto}\n"
          "</style>\n</head>\n<body>\n<h1>" +
          html_escape(title_) + "</h1>\n" + body_ + "</body>\n</html>\n";
