@@ -125,11 +125,13 @@ int cmd_plan(const Context& ctx) {
       return report_error("plan", Error{"--frames and --html name different directories"});
     }
     frames = dir;
-    std::error_code ec;
-    std::filesystem::create_directories(frames, ec);
-    if (ec) return report_error("plan", Error{fmt::format("--html {}: {}", frames.string(),
-                                                          ec.message())});
     planner.keep_crops = true;
+  }
+  if (!frames.empty()) {
+    // Before the episode: an unwritable directory is an input error (exit 2), not a failed job.
+    if (auto st = check_output_directory(frames, html ? "--html" : "--frames"); !st.ok()) {
+      return report_error("plan", st.error());
+    }
   }
   viz::EpisodeView view;
   std::vector<Image> images;

@@ -100,11 +100,15 @@ class Text(Space):
         d = self.domain
         classes = np.full((d.num_entities, d.num_predicates), 2, dtype=np.uint8)
         p = int(self._rng.integers(d.num_predicates))
-        # Unary predicates take an object entity, binary ones an ordered pair.
-        if d.predicate_arities[p] == 1:
-            e = int(self._rng.integers(d.num_objects))
+        # Unary predicates take an object entity, binary ones an ordered pair of two different
+        # objects (the parser refuses "On(x, x)").
+        n = d.num_objects
+        if d.predicate_arities[p] == 1 or n < 2:
+            e = int(self._rng.integers(n))
         else:
-            e = int(self._rng.integers(d.num_objects, d.num_entities))
+            a = int(self._rng.integers(n))
+            b = int(self._rng.integers(n - 1))
+            e = n + a * n + (b + (b >= a))
         classes[e, p] = 1
         return d.goal_from_classes(classes)
 

@@ -5,3 +5,8 @@ rpn_add_test(cli_grid_tests SOURCES grid_cli_test.cc DEPS rpn_viz)
 add_dependencies(cli_grid_tests rpn)
 rpn_add_test(browser_tests SOURCES browser_test.cc DEPS rpn_viz LABELS browser)
 add_dependencies(browser_tests rpn)
+# The bad-input table (docs/cli.md "Exit codes"); edits checkpoints through the library.
+if(RPN_WITH_TORCH)
+  rpn_add_test(cli_bad_input_tests SOURCES bad_input_test.cc DEPS rpn_models)
+  add_dependencies(cli_bad_input_tests rpn)
+endif()

@@ -52,6 +52,8 @@ TEST(GoalText, ErrorsNameThePositionAndTheProblem) {
   expect_error(*d, "Open(door_red", "at the end: expected ',' or ')'");
   auto k = testing::kitchen_like_domain();
   expect_error(*k, "On(tomato)", "'On' takes 2 objects, got 1");
+  expect_error(*k, "On(tomato, tomato)",
+               "column 1: 'On' relates two different objects, got 'tomato' twice");
 }
 
 TEST(GoalText, RandomGoalsRoundTrip) {
@@ -64,7 +66,9 @@ TEST(GoalText, RandomGoalsRoundTrip) {
         const auto p = static_cast<PredicateId>(rng.below(static_cast<uint64_t>(d->num_predicates())));
         const int arity = d->predicate(p).arity;
         const auto a = static_cast<ObjectId>(rng.below(static_cast<uint64_t>(d->num_objects())));
-        const auto b = static_cast<ObjectId>(rng.below(static_cast<uint64_t>(d->num_objects())));
+        // A pair of two different objects (the parser refuses a self pair).
+        auto b = static_cast<ObjectId>(rng.below(static_cast<uint64_t>(d->num_objects() - 1)));
+        if (b >= a) ++b;
         const EntityId e = arity == 1 ? d->unary_entity(a) : d->pair_entity(a, b);
         classes[static_cast<size_t>(d->cell(e, p))] = rng.bernoulli(0.5) ? kTrue : kFalse;
       }

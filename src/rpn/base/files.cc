@@ -1,5 +1,6 @@
 #include "rpn/base/files.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -38,6 +39,21 @@ bool exists_not_regular(const fs::path& path, std::string* kind) {
           : fs::is_socket(st)         ? "a socket"
                                       : "not a regular file";
   return true;
+}
+
+// Creates `dir` (and parents) and a probe file in it (temp_path_for's name for `probe_target`,
+// removed at once); the system's reason when either fails.
+std::optional<std::string> cannot_create_in(const fs::path& dir, const fs::path& probe_target) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) return std::string("not a directory");
+  fs::create_directories(dir, ec);
+  if (ec) return ec.message();
+  const fs::path probe = temp_path_for(dir / probe_target.filename());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) return std::string(std::strerror(errno));
+  ::close(fd);
+  fs::remove(probe, ec);
+  return std::nullopt;
 }
 
 }  // namespace
@@ -88,6 +104,18 @@ Status check_output_file(const fs::path& path, bool force, std::string_view flag
   std::error_code ec;
   if (!force && fs::exists(path, ec)) {
     return Error{fmt::format("{} {}: exists (use --force to overwrite)", flag, path.string())};
+  }
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (const auto why = cannot_create_in(dir, path)) {
+    return Error{fmt::format("{} {}: cannot write in '{}': {}", flag, path.string(), dir.string(),
+                             *why)};
+  }
+  return ok_status();
+}
+
+Status check_output_directory(const fs::path& dir, std::string_view flag) {
+  if (const auto why = cannot_create_in(dir, ".rpn-probe")) {
+    return Error{fmt::format("{} {}: cannot write there: {}", flag, dir.string(), *why)};
   }
   return ok_status();
 }
@@ -161,13 +189,22 @@ Status write_file_atomic(const std::filesystem::path& path, std::string_view con
   return commit_atomic(temp, path);
 }
 
-Result<std::string> read_file(const std::filesystem::path& path) {
+Status check_input_file(const std::filesystem::path& path) {
   std::string kind;
   if (exists_not_regular(path, &kind)) {
     return Error{fmt::format("cannot read '{}': it is {}, not a regular file", path.string(), kind)};
   }
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    return Error{fmt::format("cannot read '{}': no such file", path.string())};
+  }
+  return ok_status();
+}
+
+Result<std::string> read_file(const std::filesystem::path& path) {
+  RPN_RETURN_IF_ERROR(check_input_file(path));
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{fmt::format("cannot open '{}'", path.string())};
+  if (!in) return Error{fmt::format("cannot open '{}': {}", path.string(), std::strerror(errno))};
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) return Error{fmt::format("cannot read '{}'", path.string())};

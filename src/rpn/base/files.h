@@ -19,7 +19,13 @@ namespace rpn {
 // Writes `contents` to `path` atomically. Creates missing parent directories.
 Status write_file_atomic(const std::filesystem::path& path, std::string_view contents);
 
-// Reads a whole file.
+// Whether `path` can be opened as an input file: "cannot read '<path>': no such file" when it
+// does not exist, "...: it is a directory, not a regular file" (a device node, FIFO, socket
+// alike; symlinks followed) when it is not a regular file. Every reader of a named input
+// (read_file, datasets, checkpoints) starts with it.
+Status check_input_file(const std::filesystem::path& path);
+
+// Reads a whole file (check_input_file first).
 Result<std::string> read_file(const std::filesystem::path& path);
 
 // A temporary sibling path for `path`, unique to this process, for writers that need a real file
@@ -41,10 +47,17 @@ std::optional<TempName> parse_temp_name(std::string_view name);
 int remove_stale_temps(const std::filesystem::path& path);
 
 // Whether `path` may be written as an output file: an existing path that is not a regular file
-// (a directory, device node, FIFO, socket; symlinks followed) is refused, and an existing file is
-// refused without `force`. Errors name `flag` ("--out") and the path.
+// (a directory, device node, FIFO, socket; symlinks followed) is refused, an existing file is
+// refused without `force`, and so is a directory the file cannot be created in (read-only, no
+// permission; missing parents are created). Errors name `flag` ("--out") and the path. Commands
+// call it before any work, so an unwritable output is an input error, not a failed job.
 Status check_output_file(const std::filesystem::path& path, bool force,
                          std::string_view flag = "--out");
+
+// Whether rpn can create files in the directory `dir` (created with its parents when missing):
+// a path that exists and is not a directory, or where a probe file cannot be created, is refused
+// with one line naming `flag` and the system's reason.
+Status check_output_directory(const std::filesystem::path& dir, std::string_view flag);
 
 // A directory rpn writes its own files into (a training run, generate's shard parts). `owned`
 // says whether a file name is one rpn writes there; temporaries of owned names count as owned.

@@ -4,6 +4,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -606,8 +607,18 @@ struct DatasetWriter::Impl {
     // reported instead of misread (readers: HDF5 >= 1.10, h5py 3).
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_V110);
+    errno = 0;
     file = Handle(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
-    if (!file.valid()) return Error{"cannot create file"};
+    if (!file.valid()) {
+      // The superblock is written at creation: a full disk fails here (a write failure, exit 1,
+      // RL-6); anything else (permissions, a missing directory) is the system's reason.
+      const int err = errno;
+      if (err == ENOSPC || err == EDQUOT || err == EIO || err == EFBIG) {
+        return Error{fmt::format("cannot create file: {}", kWriteFailure)};
+      }
+      return Error{fmt::format("cannot create file: {}",
+                               err != 0 ? std::strerror(err) : "unknown reason")};
+    }
     const hid_t root = file.get();
     RPN_RETURN_IF_ERROR(attr_scalar<int32_t>(root, "format_version", info.format_version));
     RPN_RETURN_IF_ERROR(attr_string(root, "task", info.task));
@@ -1079,10 +1090,7 @@ uint64_t file_bytes(const std::filesystem::path& path) {
 
 Result<Handle> open_for_read(const std::filesystem::path& path) {
   quiet_hdf5();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    return Error{fmt::format("{}: no such file", path.string())};
-  }
+  RPN_RETURN_IF_ERROR(check_input_file(path));
   if (!looks_like_hdf5(path)) {
     return Error{
         fmt::format("{}: not an HDF5 dataset file (corrupt or truncated?)", path.string())};

@@ -66,6 +66,12 @@ class Parser {
       return fail_at(name_pos, fmt::format("'{}' takes {} object{}, got {}", name, arity,
                                            arity == 1 ? "" : "s", args.size()));
     }
+    // A pair entity relates two different objects; the (i, i) rows exist only to keep the
+    // entity layout dense (docs/decisions.md RL-8).
+    if (arity == 2 && args[0] == args[1]) {
+      return fail_at(name_pos, fmt::format("'{}' relates two different objects, got '{}' twice",
+                                           name, domain_.object(args[0]).name));
+    }
     const EntityId e = arity == 1 ? domain_.unary_entity(args[0])
                                   : domain_.pair_entity(args[0], args[1]);
     return Atom{e, *pred, value};
