@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -363,21 +362,6 @@ std::vector<Case> cases() {
   };
 }
 
-struct Outcome {
-  int code = -1;
-  std::string err;
-};
-
-Outcome run_case(const std::vector<std::string>& args, const fs::path& out_prefix) {
-  std::string cmd = shell_quote((binary_dir() / "rpn").string());
-  for (const auto& a : args) cmd.append(" ").append(shell_quote(a));
-  const fs::path out = out_prefix.string() + ".out", err = out_prefix.string() + ".err";
-  cmd.append(" </dev/null >").append(shell_quote(out.string()));
-  cmd.append(" 2>").append(shell_quote(err.string()));
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(err)};
-}
-
 TEST_F(BadInput, EveryCaseGivesItsExitCodeAndOneLine) {
   ASSERT_NE(dir_, nullptr);
   const fs::path d = dir_->path();
@@ -404,11 +388,11 @@ TEST_F(BadInput, EveryCaseGivesItsExitCodeAndOneLine) {
     // Cases sharing the full disk run one at a time (a failed write frees its space again).
     (n == Needs::kFullDisk ? serial : parallel).push_back(i);
   }
-  std::vector<Outcome> outcomes(all.size());
+  std::vector<RunResult> outcomes(all.size());
   auto run = [&](size_t i) {
     std::vector<std::string> args;
     for (const auto& a : all[i].args) args.push_back(expand(a));
-    outcomes[i] = run_case(args, d / fmt::format("case-{}", i));
+    outcomes[i] = run_rpn(args, *dir_, fmt::format("case-{}", i));
   };
   std::atomic<size_t> next{0};
   std::vector<std::thread> pool;
@@ -422,8 +406,8 @@ TEST_F(BadInput, EveryCaseGivesItsExitCodeAndOneLine) {
   for (size_t i : parallel) serial.push_back(i);
   for (size_t i : serial) {
     const Case& c = all[i];
-    const Outcome& o = outcomes[i];
-    EXPECT_EQ(o.code, c.code) << c.name << "\n" << o.err;
+    const RunResult& o = outcomes[i];
+    EXPECT_EQ(o.exit_code, c.code) << c.name << "\n" << o.err;
     EXPECT_TRUE(is_one_line(o.err)) << c.name << ": stderr is not one line:\n" << o.err;
     const std::string line = o.err.substr(0, o.err.find('\n'));
     EXPECT_TRUE(matches(expand(c.line), line))

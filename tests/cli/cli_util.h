@@ -42,12 +42,14 @@ inline std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
-// Runs `build/rpn args...` with stdin closed.
-inline RunResult run_rpn(const std::vector<std::string>& args, const TempDir& dir) {
+// Runs `build/rpn args...` with stdin closed. Its output goes to dir/stdout.txt and stderr.txt,
+// or dir/<name>.out and <name>.err (for runs in parallel).
+inline RunResult run_rpn(const std::vector<std::string>& args, const TempDir& dir,
+                         const std::string& name = "") {
   std::string cmd = shell_quote((binary_dir() / "rpn").string());
   for (const auto& a : args) cmd.append(" ").append(shell_quote(a));
-  const auto out = dir / "stdout.txt";
-  const auto err = dir / "stderr.txt";
+  const auto out = dir / (name.empty() ? "stdout.txt" : name + ".out");
+  const auto err = dir / (name.empty() ? "stderr.txt" : name + ".err");
   cmd.append(" </dev/null >").append(shell_quote(out.string()));
   cmd.append(" 2>").append(shell_quote(err.string()));
   const int status = std::system(cmd.c_str());
