@@ -206,9 +206,9 @@ TEST(Generate, BadInput) {
   fs::create_directories(tmp / "ro");
   ::chmod((tmp / "ro").c_str(), 0555);
   o = options(tmp / "ro" / "sub" / "a.h5", 1);
-  if (::geteuid() != 0) expect_error(o, "cannot create");
+  if (::geteuid() != 0) expect_error(o, "cannot write in");
   o = options("/proc/rpn-test/a.h5", 1);
-  expect_error(o, "cannot create");
+  expect_error(o, "cannot write in");
   ::chmod((tmp / "ro").c_str(), 0755);
 }
 
