@@ -28,6 +28,8 @@ int cmd_eval(const Context& ctx) {
       .value("max-calls", "planner calls per episode (0: the task's limit, 100 for the grid)", "0")
       .value("out", "results JSON file")
       .toggle("force", "overwrite an existing --out file")
+      .toggle("freeze-distractors",
+              "grid ablation: the reference's frozen distractor doors (docs/decisions.md A-1)")
       .toggle("progress", "show a progress bar on stderr");
   add_planner_flags(parser);
   int exit_code = kExitOk;
@@ -54,6 +56,7 @@ int cmd_eval(const Context& ctx) {
   options.workers = static_cast<int>(*workers);
   options.max_planner_calls = static_cast<int>(*calls);
   options.progress = flags->has("progress");
+  options.freeze_distractors = flags->has("freeze-distractors");
   if (auto st = options.validate(); !st.ok()) return report_error("eval", st.error());
 
   std::filesystem::path out;

@@ -24,7 +24,13 @@ int cmd_generate(const Context& ctx) {
       .value("max-tries", "instances drawn per demonstration before giving up", "1000")
       .toggle("force", "overwrite an existing output (and discard shards of an earlier run)")
       .toggle("quiet", "no progress bar")
-      .toggle("teleport", "kitchen: skip motion planning (poses are still collision-checked)");
+      .toggle("teleport", "kitchen: skip motion planning (poses are still collision-checked)")
+      .toggle("freeze-distractors",
+              "grid ablation: the reference's frozen distractor doors (docs/decisions.md A-1)")
+      .value("tasks",
+             "grid ablation: K task draws, each over demos/K layouts (the reference's tasks x "
+             "episodes, A-2); 0 = a task per demonstration",
+             "0");
   int exit_code = kExitOk;
   auto flags = parse_or_exit(parser, ctx, exit_code);
   if (!flags) return exit_code;
@@ -53,6 +59,10 @@ int cmd_generate(const Context& ctx) {
   o.force = flags->has("force");
   o.quiet = flags->has("quiet");
   o.teleport = flags->has("teleport");
+  o.freeze_distractors = flags->has("freeze-distractors");
+  auto tasks = flags->get_int("tasks", 0, 100'000'000);
+  if (!tasks.ok()) return report_error("generate", tasks.error());
+  o.tasks = *tasks;
 
   auto stats = data::generate_dataset(ctx.tasks, o);
   if (!stats.ok()) return report_error("generate", stats.error());

@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "flags.h"
+#include "rpn/reproduce/ablations.h"
 #include "rpn/reproduce/grid_reproduce.h"
 #include "rpn/reproduce/kitchen_reproduce.h"
 #include "rpn/reproduce/paper.h"
@@ -43,11 +44,33 @@ Result<Target> pick_scale(const std::string& what, const Flags& flags) {
   return Error{"--scale: '" + scale + "' is not one of full, quick, tiny"};
 }
 
+// `rpn reproduce ablations` after the shared flags are read into `o`.
+int run_ablations(const Context& ctx, const Flags& flags, const reproduce::ReproduceOptions& o) {
+  reproduce::AblationOptions a;
+  a.base = o;
+  auto seeds = flags.get_int("train-seeds", 1, 100);
+  if (!seeds.ok()) return report_error("reproduce", seeds.error());
+  a.train_seeds = static_cast<int>(*seeds);
+  if (flags.has("settings")) {
+    std::string list = *flags.get("settings");
+    for (size_t start = 0; start <= list.size();) {
+      const size_t comma = std::min(list.find(',', start), list.size());
+      a.only.push_back(list.substr(start, comma - start));
+      start = comma + 1;
+    }
+  }
+  if (auto st = a.validate(); !st.ok()) return report_error("reproduce", st.error());
+  auto result = reproduce::reproduce_ablations(ctx.tasks, a);
+  if (!result.ok()) return report_error("reproduce", result.error(), kExitFailure);
+  std::printf("\n%s", result->table_text.c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int cmd_reproduce(const Context& ctx) {
   FlagParser parser(
-      "reproduce", "grid|kitchen --out DIR [--quick] [--workers 2] [--seed 0] [--force]",
+      "reproduce", "grid|kitchen|ablations --out DIR [--quick] [--workers 2] [--seed 0] [--force]",
       "Reproduce one of the paper's tables in one command: generate the training and validation\n"
       "datasets, train rpn, ss-only, rp-only and e2e, evaluate every column and the oracle row,\n"
       "and write DIR/table.md, DIR/table.json and DIR/report.html with the paper's numbers\n"
@@ -55,8 +78,10 @@ int cmd_reproduce(const Context& ctx) {
       "(train) and I2D1, I4D1, I4D3, I6D1, I6D3 with motion planning, the I6D3 error\n"
       "breakdown, and an RPN sweep over every I in 1..6, D in 1..3. Stage outputs live in\n"
       "DIR/data, DIR/runs, DIR/evals; a rerun reuses every stage whose recorded config and\n"
-      "output hashes match and resumes an interrupted training.");
-  parser.positional(1, 1, "what to reproduce: grid or kitchen")
+      "output hashes match and resumes an interrupted training. ablations: DoorKey RPN and\n"
+      "SS-only under each of the reference's departures from ours, one at a time and all\n"
+      "together, over several training seeds (DIR/ablations.md, .json, report.html).");
+  parser.positional(1, 1, "what to reproduce: grid, kitchen or ablations")
       .value("out", "results directory (default results/grid or results/kitchen)")
       .toggle("quick",
               "small scale, a smoke test: grid <= 10 minutes, kitchen <= 15 minutes on 2 cores "
@@ -72,15 +97,23 @@ int cmd_reproduce(const Context& ctx) {
              "0")
       .value("seed", "data / training seed; evaluation seeds seed .. seed + seeds - 1", "0")
       .value("paper", "the paper's numbers (JSON; default configs/paper/<what>.json)")
+      .value("train-seeds", "ablations: training seeds seed .. seed + N - 1", "3")
+      .value("settings",
+             "ablations: comma-separated settings to run (default all: default, reference, "
+             "freeze-distractors, tasks, preimage-loss, dummy-rows, tie-break, serialization)")
       .toggle("force", "redo every stage")
       .toggle("quiet", "no progress bars (stage lines are still printed)");
   int exit_code = kExitOk;
   auto flags = parse_or_exit(parser, ctx, exit_code);
   if (!flags) return exit_code;
   const std::string what = flags->positional()[0];
-  if (what != "grid" && what != "kitchen") {
+  if (what != "grid" && what != "kitchen" && what != "ablations") {
     return report_error(
-        "reproduce", Error{fmt::format("'{}': only 'grid' or 'kitchen' can be reproduced", what)});
+        "reproduce",
+        Error{fmt::format("'{}': only 'grid', 'kitchen' or 'ablations' can be reproduced", what)});
+  }
+  if (what != "ablations" && (flags->has("train-seeds") || flags->has("settings"))) {
+    return report_error("reproduce", Error{"--train-seeds and --settings are for 'ablations'"});
   }
   const bool kitchen = what == "kitchen";
   auto target = pick_scale(what, *flags);
@@ -120,6 +153,7 @@ int cmd_reproduce(const Context& ctx) {
   std::filesystem::create_directories(o.out, ec);
   if (ec) return report_error("reproduce", Error{"--out " + o.out.string() + ": " + ec.message()});
 
+  if (what == "ablations") return run_ablations(ctx, *flags, o);
   auto result = kitchen ? reproduce::reproduce_kitchen(ctx.tasks, o, target->sweep)
                         : reproduce::reproduce_grid(ctx.tasks, o);
   if (!result.ok()) return report_error("reproduce", result.error(), kExitFailure);

@@ -54,6 +54,13 @@ int cmd_train(const Context& ctx) {
       .value("workers", "batch-building threads (0 = on the training thread)", "1")
       .value("threads", "torch intra-op threads", "1")
       .value("hidden", "hidden widths, e.g. 64,64,64 (default: per kind and domain)")
+      .value("preimage-loss",
+             "masked (mean over the masked-in samples, T-1) or reference (the reference's "
+             "logit-zeroing mean over all cells, docs/decisions.md A-4)",
+             "masked")
+      .toggle("dummy-dependency-rows",
+              "train a step without atom pairs on the reference's all-zero dependency row "
+              "(label 0) instead of none (A-5)")
       .value("sampler", "training order: auto (runs for image data, else iid), iid or runs",
              "auto")
       .value("cache-dir", "where large datasets are cached uncompressed (default "
@@ -111,6 +118,10 @@ int cmd_train(const Context& ctx) {
   auto sampler = train::parse_sampler(*flags->get("sampler"));
   if (!sampler.ok()) return report_error("train", sampler.error());
   opts.sampler = *sampler;
+  auto preimage_loss = train::parse_preimage_loss(*flags->get("preimage-loss"));
+  if (!preimage_loss.ok()) return report_error("train", preimage_loss.error());
+  opts.preimage_loss = *preimage_loss;
+  opts.dummy_dependency_rows = flags->has("dummy-dependency-rows");
   if (auto st = opts.validate(); !st.ok()) return report_error("train", st.error());
   train::TrainDataOptions data_opts;
   if (flags->has("cache-dir")) data_opts.store.cache_dir = *flags->get("cache-dir");

@@ -28,6 +28,10 @@ inline void add_planner_flags(FlagParser& p) {
       .value("model", "checkpoint file (rpn train's best.pt)")
       .value("serialization", "paper (learning.md L1) or reference (the reference code's variant)",
              "paper")
+      .value("tie-break",
+             "which independent block goes first: lowest (atom index, L1) or networkx (the "
+             "reference's networkx 2.8 order, docs/decisions.md A-3)",
+             "lowest")
       .value("max-depth", "regression depth M", "10")
       .toggle("plain-torch",
               "run the networks through libtorch instead of the plain-C++ "
@@ -48,6 +52,7 @@ struct PlannerChoice {
   std::string planner = "model";               // "model" (the checkpoint's planner) or "oracle"
   std::optional<std::filesystem::path> model;  // checkpoint; required for "model"
   std::string serialization = "paper";         // "paper" or "reference"
+  std::string tie_break = "lowest";            // "lowest" or "networkx"
   int max_depth = 10;                          // M, in [1, 1000]
   bool plain_torch = false;                    // libtorch instead of the plain-C++ evaluator
 };
@@ -64,6 +69,13 @@ inline Result<PlannerSelection> select_planner(const PlannerChoice& choice,
     options.serialize.mode = planning::SerializationMode::kReference;
   } else {
     return Error{"--serialization: '" + ser + "' is not one of paper, reference"};
+  }
+  if (choice.tie_break == "lowest") {
+    options.serialize.tie_break = planning::TieBreak::kLowest;
+  } else if (choice.tie_break == "networkx") {
+    options.serialize.tie_break = planning::TieBreak::kNetworkx;
+  } else {
+    return Error{"--tie-break: '" + choice.tie_break + "' is not one of lowest, networkx"};
   }
   if (choice.max_depth < 1 || choice.max_depth > 1000) {
     return Error{"option '--max-depth': " + std::to_string(choice.max_depth) +
@@ -114,6 +126,7 @@ inline Result<PlannerSelection> select_planner(const Flags& flags, const envs::E
   choice.planner = *flags.get("planner");
   if (flags.has("model")) choice.model = std::filesystem::path(*flags.get("model"));
   choice.serialization = *flags.get("serialization");
+  choice.tie_break = *flags.get("tie-break");
   auto depth = flags.get_int("max-depth", 1, 1000);
   if (!depth.ok()) return depth.error();
   choice.max_depth = static_cast<int>(*depth);

@@ -212,5 +212,40 @@ TEST(FirstUnflagged, ShortFlagsAreAnInvariantError) {
   EXPECT_EQ(first_unflagged_block({}, flags), -1);
 }
 
+// The reference's networkx 2.8 order: Kahn by generations over "dependents first", then
+// reversed. Worked by hand from networkx's topological_generations.
+TEST(NetworkxOrder, EdgelessGraphGoesHighestFirst) {
+  const auto r = networkx_dependencies_first_order(DiGraph(4));
+  ASSERT_EQ(r.status, TopoStatus::kOk);
+  EXPECT_EQ(r.order, (std::vector<int>{3, 2, 1, 0}));
+  // Ours puts the lowest first.
+  EXPECT_EQ(dependencies_first_order(DiGraph(4)).order, (std::vector<int>{0, 1, 2, 3}));
+}
+
+TEST(NetworkxOrder, GenerationsThenReversed) {
+  // 0 depends on 1; 2 independent. Generations: {0, 2}, {1}; sort [0, 2, 1]; reversed [1, 2, 0].
+  DiGraph g(3);
+  g.add_edge(0, 1);
+  auto r = networkx_dependencies_first_order(g);
+  ASSERT_EQ(r.status, TopoStatus::kOk);
+  EXPECT_EQ(r.order, (std::vector<int>{1, 2, 0}));
+  EXPECT_EQ(dependencies_first_order(g).order, (std::vector<int>{1, 0, 2}));
+  // A chain 3 -> 2 -> 1 -> 0 with 4 free: [3, 4], [2], [1], [0] -> reversed 0 1 2 4 3.
+  DiGraph c(5);
+  c.add_edge(3, 2);
+  c.add_edge(2, 1);
+  c.add_edge(1, 0);
+  EXPECT_EQ(networkx_dependencies_first_order(c).order, (std::vector<int>{0, 1, 2, 4, 3}));
+}
+
+TEST(NetworkxOrder, CycleIsReported) {
+  DiGraph g(3);
+  g.add_edge(0, 1);
+  g.add_edge(1, 0);
+  const auto r = networkx_dependencies_first_order(g);
+  EXPECT_EQ(r.status, TopoStatus::kCycle);
+  EXPECT_TRUE(r.order.empty());
+}
+
 }  // namespace
 }  // namespace rpn::graph

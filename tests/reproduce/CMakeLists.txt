@@ -5,6 +5,9 @@ if(RPN_WITH_TORCH)
   # error cases.
   rpn_add_test(reproduce_tests SOURCES reproduce_test.cc DEPS rpn_reproduce rpn_envs_grid
                TIMEOUT 600)
+  # The ablation pipeline at the tiny scale twice (8 settings, 24 one-epoch trainings).
+  rpn_add_test(reproduce_ablations_tests SOURCES ablations_test.cc
+               DEPS rpn_reproduce rpn_envs_grid TIMEOUT 600)
   if(RPN_WITH_BULLET)
     # The kitchen pipeline at the tiny scale three times (48 stages; the motion-planned
     # evaluations dominate), and build/rpn for the checkpoint cross-checks.

@@ -6,10 +6,14 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "models/synthetic.h"
+#include "rpn/models/batch.h"
 #include "rpn/models/checkpoint.h"
+#include "rpn/models/modules.h"
+#include "rpn/train/losses.h"
 #include "test_util.h"
 
 namespace rpn::train {
@@ -179,6 +183,53 @@ TEST(Trainer, EveryKindTrains) {
     if (k != ModelKind::kRpOnly) EXPECT_TRUE(val.contains("loss/subgoal"));
     EXPECT_TRUE(models::load_checkpoint(o.out / "best.pt", k).ok());
   }
+}
+
+// The reference's preimage loss form: logits and classes multiplied by the sample mask and
+// the CE averaged over all cells, so a masked-out sample adds ln 3 per cell and no gradient; ours
+// averages over the masked-in samples only.
+TEST(Losses, ReferencePreimageFormCountsMaskedSamplesAsLn3) {
+  torch::manual_seed(3);
+  models::Outputs out;
+  out.preimage = torch::randn({2, 4, 5, 3}).requires_grad_(true);  // (B x E x P x 3)
+  models::Batch batch;
+  batch.preimage_classes = torch::randint(0, 3, {2, 4, 5}, torch::kInt64);
+  batch.preimage_mask = torch::tensor({1.0f, 0.0f});
+  const auto masked = compute_losses(out, batch, PreimageLoss::kMasked).terms[0].loss;
+  const auto ref = compute_losses(out, batch, PreimageLoss::kReference).terms[0].loss;
+  const double ln3 = std::log(3.0);
+  EXPECT_NEAR(ref.item<double>(), (masked.item<double>() + ln3) / 2, 1e-5);
+  ref.backward();
+  const auto grad = out.preimage.grad();
+  EXPECT_EQ(grad.select(0, 1).abs().sum().item<double>(), 0.0);  // the masked sample
+  EXPECT_GT(grad.select(0, 0).abs().sum().item<double>(), 0.0);
+}
+
+// Both switches are recorded in the checkpoint's train config only when set, and a resume
+// refuses another form (the defaults' checkpoints are unchanged: no new keys).
+TEST(Trainer, AblationSwitchesAreRecordedAndChecked) {
+  rpn::testing::TempDir dir;
+  auto o = options(dir / "ref", 2);
+  o.preimage_loss = PreimageLoss::kReference;
+  o.dummy_dependency_rows = true;
+  o.stop_after = 1;
+  ASSERT_TRUE(train_model(o, inputs()).ok());
+  auto m = models::load_checkpoint(o.out / "epoch_1.pt");
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->meta.train["preimage_loss"], "reference");
+  EXPECT_EQ(m->meta.train["dummy_dependency_rows"], true);
+  auto d = options(dir / "def", 1);
+  ASSERT_TRUE(train_model(d, inputs()).ok());
+  auto dm = models::load_checkpoint(d.out / "best.pt");
+  ASSERT_TRUE(dm.ok());
+  EXPECT_FALSE(dm->meta.train.contains("preimage_loss"));
+  EXPECT_FALSE(dm->meta.train.contains("dummy_dependency_rows"));
+  o.stop_after = 0;
+  o.resume = true;
+  o.preimage_loss = PreimageLoss::kMasked;
+  auto r = train_model(o, inputs());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("another loss form"), std::string::npos);
 }
 
 }  // namespace

@@ -32,6 +32,12 @@ Status GenerateOptions::validate() const {
   if (shard_size < 1) return Error{fmt::format("--shard-size must be >= 1, got {}", shard_size)};
   if (max_tries < 1) return Error{fmt::format("--max-tries must be >= 1, got {}", max_tries)};
   if (out.empty()) return Error{"--out is required"};
+  if (tasks < 0 || tasks > demos) {
+    return Error{fmt::format("--tasks must be in [0, --demos = {}], got {}", demos, tasks)};
+  }
+  if (tasks > 0 && demos % tasks != 0) {
+    return Error{fmt::format("--tasks {}: --demos {} is not a multiple of it", tasks, demos)};
+  }
   return ok_status();
 }
 
@@ -47,10 +53,33 @@ struct Shard {
   std::string config;  // generator_config of the shard file
 };
 
+// The ablation switches, only when set (default configs are unchanged).
+void add_switches(const GenerateOptions& o, nlohmann::json& j) {
+  if (o.freeze_distractors) j["freeze_distractors"] = true;
+  if (o.tasks > 0) {
+    j["tasks"] = o.tasks;
+    j["task_seed"] = "derive_seed(seed, \"task\", i / (demos / tasks))";
+  }
+}
+
+// Demonstration i's task seed under --tasks, else none.
+std::optional<uint64_t> task_seed_of(const GenerateOptions& o, int64_t i) {
+  if (o.tasks <= 0) return std::nullopt;
+  return derive_seed(o.seed, "task", static_cast<uint64_t>(i / (o.demos / o.tasks)));
+}
+
+// Applies the switches to an env (an error for a domain without them).
+Status configure_env(envs::Env& env, const GenerateOptions& o) {
+  env.set_teleport(o.teleport);
+  RPN_RETURN_IF_ERROR(env.set_freeze_distractors(o.freeze_distractors));
+  return env.set_task_seed(task_seed_of(o, 0));
+}
+
 std::string shard_config(const GenerateOptions& o, const Shard& s, int generator_version) {
   nlohmann::json j = {{"task", o.task},       {"seed", o.seed},           {"first_demo", s.first},
                       {"num_demos", s.count}, {"max_tries", o.max_tries}, {"shard", s.index}};
   if (o.teleport) j["teleport"] = true;
+  add_switches(o, j);
   if (generator_version != 1) j["generator_version"] = generator_version;  // 1: as before D-14
   return j.dump();
 }
@@ -68,6 +97,7 @@ std::string dataset_config(const GenerateOptions& o, const symbolic::Domain& dom
                       {"demo_seed", "derive_seed(seed, \"demo\", i)"},
                       {"retry_seed", "derive_seed(demo_seed, \"retry\", t) for attempt t >= 1"}};
   if (o.teleport) j["teleport"] = true;
+  add_switches(o, j);
   for (int e = 0; e < domain.num_entities(); ++e)
     j["entity_names"].push_back(domain.entity_name(e));
   for (int p = 0; p < domain.num_predicates(); ++p) {
@@ -146,6 +176,7 @@ Status generate_shard(envs::Env& env, const GenerateOptions& o, const DatasetInf
   for (int64_t i = s.first; i < s.first + s.count; ++i) {
     if (stop.load()) return ok_status();
     DemoOptions demo{.max_tries = o.max_tries};
+    RPN_RETURN_IF_ERROR(env.set_task_seed(task_seed_of(o, i)));
     auto ep = record_demonstration(env, derive_seed(o.seed, "demo", static_cast<uint64_t>(i)),
                                    static_cast<int>(i), demo);
     if (!ep.ok()) return ep.error();
@@ -195,7 +226,7 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
 
   auto first_env = registry.make(o.task);
   if (!first_env.ok()) return first_env.error();
-  (*first_env)->set_teleport(o.teleport);
+  RPN_RETURN_IF_ERROR(configure_env(**first_env, o));
   const DatasetInfo base = task_info(**first_env, o);
   // Kept apart: the env itself moves into a worker below.
   const symbolic::DomainPtr domain = (*first_env)->domain();
@@ -240,7 +271,12 @@ Result<GenerateStats> generate_dataset(const envs::TaskRegistry& registry,
         return;
       }
       env = std::move(*made);
-      env->set_teleport(o.teleport);
+      if (Status st = configure_env(*env, o); !st.ok()) {
+        std::lock_guard lock(mu);
+        if (!failure) failure = st.error();
+        stop = true;
+        return;
+      }
     }
     Dataset buffer;
     for (size_t k = next++; k < todo.size() && !stop.load(); k = next++) {

@@ -30,6 +30,13 @@ struct GenerateOptions {
   int max_tries = 1000;       // instances drawn per demonstration before giving up, >= 1
   bool quiet = false;         // no progress bar
   bool teleport = false;      // Env::set_teleport: kitchen without motion planning (K3)
+  // Ablation switches (grid only, docs/decisions.md ); recorded in the generator config
+  // when set, so default datasets are unchanged.
+  bool freeze_distractors = false;  // the reference's frozen distractor doors (G-1)
+  // > 0: the reference's tasks x episodes structure: demonstration i belongs to task
+  // i / (demos / tasks), whose task draw comes from derive_seed(seed, "task", k); demos must be
+  // a multiple of tasks. 0: every demonstration draws its own task (G6).
+  int64_t tasks = 0;
 
   Status validate() const;
 };

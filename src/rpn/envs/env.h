@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -90,6 +91,20 @@ class Env {
   // generation; grasp and placement poses are still collision-checked). Domains whose
   // controllers do not plan motions ignore it.
   virtual void set_teleport(bool /*teleport*/) {}
+
+  // Ablation switches of the grid's task draw (docs/decisions.md ); other domains refuse
+  // them (an error naming the task) and accept the defaults.
+  // * freeze distractors: the reference's accidental freeze of distractor door states (G-1);
+  // * task seed: the next resets draw the task (not the layout) from this seed, the reference's
+  //   tasks x episodes structure; nullopt: from each reset's seed (the default, G6).
+  virtual Status set_freeze_distractors(bool freeze) {
+    return freeze ? Error{"task '" + task().name + "' has no distractors to freeze (grid only)"}
+                  : ok_status();
+  }
+  virtual Status set_task_seed(std::optional<uint64_t> task_seed) {
+    return task_seed ? Error{"task '" + task().name + "' has no tasks x episodes draw (grid only)"}
+                     : ok_status();
+  }
 
   // Runs the domain's controller on `subgoal` to completion (no replanning inside, G4).
   virtual MacroOutcome execute(const symbolic::Goal& subgoal,

@@ -61,6 +61,7 @@ Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_e
   for (int w = 0; w < options.workers; ++w) {
     auto e = make_env();
     if (!e.ok()) return e.error();
+    RPN_RETURN_IF_ERROR((*e)->set_freeze_distractors(options.freeze_distractors));
     auto p = make_planner();
     if (!p.ok()) return p.error();
     envs.push_back(std::move(*e));
@@ -219,7 +220,7 @@ nlohmann::json report_to_json(const EvalReport& r, const nlohmann::json& provena
                         {"outcome", std::string(outcome_key(f.outcome))},
                         {"detail", f.detail}});
   }
-  return json{
+  json out = json{
       {"format", "rpn-eval-results"},
       {"version", 1},
       {"task", r.task},
@@ -249,6 +250,8 @@ nlohmann::json report_to_json(const EvalReport& r, const nlohmann::json& provena
       {"timing", {{"wall_seconds", r.wall_seconds}, {"cpu_seconds", r.cpu_seconds}}},
       {"provenance", provenance},
   };
+  if (r.options.freeze_distractors) out["config"]["freeze_distractors"] = true;
+  return out;
 }
 
 std::string format_report(const EvalReport& r) {

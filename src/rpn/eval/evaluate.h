@@ -36,6 +36,9 @@ struct EvalOptions {
   int max_planner_calls = 0;    // 0 = the task's limit (G4: 100 for the grid)
   int max_expert_tries = 1000;  // instances drawn per trial before giving up (G3); >= 1
   bool progress = false;        // a progress bar on stderr
+  // Grid ablation (docs/decisions.md A-1): the reference's frozen distractor doors on every env;
+  // an error for other domains. Recorded in the results' config when set.
+  bool freeze_distractors = false;
   Status validate() const;
 };
 

@@ -188,6 +188,37 @@ DiGraph block_graph(const DiGraph& g, const std::vector<std::vector<int>>& block
   return h;
 }
 
+TopoResult networkx_dependencies_first_order(const DiGraph& g) {
+  const int n = g.size();
+  // indegree[v]: the nodes that depend on v (edges u -> v).
+  std::vector<int> indegree(static_cast<size_t>(n), 0);
+  for (int v = 0; v < n; ++v) indegree[v] = static_cast<int>(g.predecessors(v).size());
+  std::vector<int> generation;
+  for (int v = 0; v < n; ++v) {
+    if (indegree[v] == 0) generation.push_back(v);
+  }
+  // networkx 2.8 topological_sort: generations in discovery order, dependents first.
+  std::vector<int> order;
+  order.reserve(static_cast<size_t>(n));
+  while (!generation.empty()) {
+    std::vector<int> next;
+    for (int u : generation) {
+      order.push_back(u);
+      for (int v : g.successors(u)) {
+        if (--indegree[v] == 0) next.push_back(v);
+      }
+    }
+    generation = std::move(next);
+  }
+  TopoResult result;
+  if (static_cast<int>(order.size()) < n) {
+    result.status = TopoStatus::kCycle;
+    return result;  // no order on a cycle (the reference's sort fails as a whole)
+  }
+  result.order.assign(order.rbegin(), order.rend());  // the caller's walk: reversed
+  return result;
+}
+
 TopoResult dependencies_first_order(const DiGraph& g, std::span<const int> tie_key) {
   const int n = g.size();
   RPN_CHECK(tie_key.empty() || static_cast<int>(tie_key.size()) == n,

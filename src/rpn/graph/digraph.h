@@ -61,6 +61,13 @@ struct TopoResult {
 // entries.
 TopoResult dependencies_first_order(const DiGraph& g, std::span<const int> tie_key = {});
 
+// The reference's order (docs/decisions.md A-3): networkx 2.8's topological_sort of the block
+// graph (Kahn by generations: the nodes nobody depends on, in index order, then each later
+// generation in the order its members are released, successors ascending), reversed, which is
+// the order the reference walks. Ties thus go to the *highest* block index among independent
+// blocks (an edgeless graph gives n-1, ..., 0). A cycle is kCycle with an empty order.
+TopoResult networkx_dependencies_first_order(const DiGraph& g);
+
 // ---------------------------------------------------------------------------------------------
 // Subgoal serialization in one call (learning.md L1 and section 6), for the planner.
 

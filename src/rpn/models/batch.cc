@@ -268,6 +268,12 @@ Result<Batch> SampleSet::try_make_batch(std::span<const int64_t> samples, uint64
       for (int64_t k = 0; k < 4 * p; ++k) dep_sym[i * 4 * p + k] = static_cast<float>((*dr)[3 + k]);
       dep_lab[i] = (*dr)[dep_w - 1] ? 1 : 0;
       dep_mask[i] = 1.0f;
+    } else if (options_.dummy_dependency_rows) {
+      dep_src[i] = 0;
+      dep_tgt[i] = 0;
+      for (int64_t k = 0; k < 4 * p; ++k) dep_sym[i * 4 * p + k] = 0.0f;
+      dep_lab[i] = 0;
+      dep_mask[i] = 1.0f;
     } else {
       dep_mask[i] = 0.0f;
     }

@@ -62,6 +62,10 @@ struct SampleOptions {
   // Also fill `states` for image data (B x N x 3 x H x W). Off by default: consumers encode the
   // distinct crops once (docs/decisions.md D-11).
   bool image_states = false;
+  // A step without dependency rows gets the reference's dummy row (entities 0 and 0, all-zero
+  // symbols, label 0, loss mask 1) instead of loss mask 0 (docs/decisions.md A-5). No extra
+  // random draw, so every other sample of a batch is unchanged.
+  bool dummy_dependency_rows = false;
 };
 
 // The trainable steps of a step store (every step but each episode's last, done one), in store

@@ -37,7 +37,7 @@ namespace {
 // dependencies-first, tie key = the block's lowest atom index. Returns false on a cycle (the
 // blocks are then left in clique order).
 bool ordered_blocks(SubgoalOracle& oracle, const std::vector<symbolic::Atom>& atoms,
-                    const std::vector<int>& nodes, float threshold,
+                    const std::vector<int>& nodes, float threshold, TieBreak tie_break,
                     std::vector<std::vector<int>>& blocks) {
   const int k = static_cast<int>(nodes.size());
   // Dependency head on every ordered pair of the chosen atoms, in one batch.
@@ -61,7 +61,10 @@ bool ordered_blocks(SubgoalOracle& oracle, const std::vector<symbolic::Atom>& at
     RPN_CHECK(!c.empty(), "empty clique");
     tie_key.push_back(*std::min_element(c.begin(), c.end()));
   }
-  const auto topo = graph::dependencies_first_order(graph::block_graph(g, cliques), tie_key);
+  const graph::DiGraph blocks_graph = graph::block_graph(g, cliques);
+  const auto topo = tie_break == TieBreak::kNetworkx
+                        ? graph::networkx_dependencies_first_order(blocks_graph)
+                        : graph::dependencies_first_order(blocks_graph, tie_key);
   const bool acyclic = topo.status == graph::TopoStatus::kOk;
   blocks.clear();
   auto to_atoms = [&](const std::vector<int>& clique) {
@@ -105,7 +108,8 @@ Serialization serialize_subgoals(SubgoalOracle& oracle, const symbolic::Goal& go
     s.cause = SerializeCause::kAllSatisfied;
     return s;
   }
-  if (!ordered_blocks(oracle, s.atoms, nodes, options.dependency_threshold, s.blocks)) {
+  if (!ordered_blocks(oracle, s.atoms, nodes, options.dependency_threshold, options.tie_break,
+                      s.blocks)) {
     s.cause = SerializeCause::kCycle;
     return s;
   }

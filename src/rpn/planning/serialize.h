@@ -29,8 +29,15 @@ namespace rpn::planning {
 
 enum class SerializationMode : uint8_t { kPaper, kReference };
 
+// Which ready block goes first (docs/decisions.md A-3). kLowest (the default, L1): the block with
+// the lowest atom index. kNetworkx: the reference's networkx 2.8 order over the cliques in
+// lexicographic order (graph::networkx_dependencies_first_order): among independent blocks the
+// one with the highest atom indices.
+enum class TieBreak : uint8_t { kLowest, kNetworkx };
+
 struct SerializeOptions {
   SerializationMode mode = SerializationMode::kPaper;
+  TieBreak tie_break = TieBreak::kLowest;
   float satisfied_threshold = 0.5f;   // satisfied iff p > threshold (L6); in (0, 1)
   float dependency_threshold = 0.5f;  // edge iff p > threshold (L6); in (0, 1)
   Status validate() const;

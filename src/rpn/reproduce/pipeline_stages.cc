@@ -41,6 +41,8 @@ Result<json> run_data_stage(StageCache& cache, const envs::TaskRegistry& registr
                  {"shard_size", kShardSize},
                  {"format_version", data::kFormatVersion}};
   if (d.teleport) config["teleport"] = true;
+  if (d.freeze_distractors) config["freeze_distractors"] = true;
+  if (d.tasks > 0) config["tasks"] = d.tasks;
   // Absent for version 1, so the records of earlier runs stay valid (D-14).
   if (const envs::TaskInfo* t = registry.find(d.task); t && t->generator_version != 1) {
     config["generator_version"] = t->generator_version;
@@ -60,6 +62,8 @@ Result<json> run_data_stage(StageCache& cache, const envs::TaskRegistry& registr
         g.max_tries = kMaxTries;
         g.quiet = o.quiet;
         g.teleport = d.teleport;
+        g.freeze_distractors = d.freeze_distractors;
+        g.tasks = d.tasks;
         RPN_RETURN_IF_ERROR(g.validate());
         auto stats = data::generate_dataset(registry, g);
         if (!stats.ok()) return stats.error();
@@ -125,7 +129,9 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
   t.kind = *kind;
   t.out = dir;
   t.epochs = o.scale.epochs;
-  t.seed = o.seed;
+  t.seed = s.seed.value_or(o.seed);
+  t.preimage_loss = s.preimage_loss;
+  t.dummy_dependency_rows = s.dummy_dependency_rows;
   t.workers = s.batch_workers >= 0 ? s.batch_workers : (o.workers > 1 ? o.workers - 1 : 0);
   t.threads = s.threads;
   t.quiet = o.quiet;
@@ -287,7 +293,8 @@ Result<json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registr
                             const ReproduceOptions& o, const EvalStage& s) {
   const bool oracle = s.planner == "oracle";
   planning::PlanOptions plan;
-  plan.serialize.mode = planning::SerializationMode::kPaper;
+  plan.serialize.mode = s.serialization;
+  plan.serialize.tie_break = s.tie_break;
   const eval::EvalOptions& e = s.eval;
   json config = {{"stage", "eval"},
                  {"task", s.task},
@@ -298,8 +305,12 @@ Result<json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registr
                  {"first_seed", e.first_seed},
                  {"max_planner_calls", e.max_planner_calls},
                  {"max_expert_tries", e.max_expert_tries},
-                 {"serialization", "paper"},
+                 {"serialization",
+                  s.serialization == planning::SerializationMode::kPaper ? "paper" : "reference"},
                  {"max_depth", plan.max_depth}};
+  // Absent at their defaults, so earlier records stay valid.
+  if (s.tie_break == planning::TieBreak::kNetworkx) config["tie_break"] = "networkx";
+  if (e.freeze_distractors) config["freeze_distractors"] = true;
   for (const auto& [k, v] : s.extra_config.items()) config[k] = v;
   auto info = cache.run({s.name, s.out, {s.out}, config, {}}, [&]() -> Result<json> {
     RPN_RETURN_IF_ERROR(e.validate());

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "rpn/base/result.h"
 #include "rpn/envs/task_registry.h"
 #include "rpn/eval/evaluate.h"
+#include "rpn/planning/serialize.h"
 #include "rpn/reproduce/grid_reproduce.h"
 #include "rpn/reproduce/stage_cache.h"
 #include "rpn/train/trainer.h"
@@ -30,6 +32,9 @@ struct DataStage {
   int64_t demos = 0;      // demonstrations
   uint64_t seed = 0;      // generation seed
   bool teleport = false;  // kitchen: no motion planning (recorded in the config when set)
+  // Grid ablation switches (data::GenerateOptions; in the config when set).
+  bool freeze_distractors = false;
+  int64_t tasks = 0;
   // Optional: adds fields to the stage info from the finished file (the RoomGoal mix).
   std::function<Status(const std::filesystem::path&, nlohmann::json&)> annotate;
 };
@@ -68,6 +73,10 @@ struct TrainStage {
   nlohmann::json train, val;  // data stage infos
   int batch_workers = -1;     // batch-building threads; -1: options.workers - 1
   int threads = 1;            // torch intra-op threads
+  std::optional<uint64_t> seed;  // training seed; unset: options.seed
+  // Ablation switches (train::TrainOptions; in the config, via to_json, when set).
+  train::PreimageLoss preimage_loss = train::PreimageLoss::kMasked;
+  bool dummy_dependency_rows = false;
 
   // "train <domain> <kind>" into runs/<domain>-<kind>, on the data stages "<domain>-train" and
   // "<domain>-val" of `data` (stage infos by key).
@@ -103,6 +112,9 @@ struct EvalStage {
   nlohmann::json model;         // train stage info of the model; null for the oracle
   eval::EvalOptions eval;       // trials, seeds, first seed, workers, progress
   nlohmann::json extra_config;  // fields added to the stage config (e.g. the controller)
+  // Serialization (E-1, E-2, A-3); the tie-break is in the config when not the default.
+  planning::SerializationMode serialization = planning::SerializationMode::kPaper;
+  planning::TieBreak tie_break = planning::TieBreak::kLowest;
 };
 
 // Returns the results JSON (eval::report_to_json) plus "path" (relative) and "sha256".

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include "rpn/train/trainer.h"
+
 namespace rpn::train {
 
 namespace {
@@ -23,6 +25,18 @@ LossTerm goal_term(const std::string& head, const torch::Tensor& logits,
   return {head, sum / static_cast<double>(std::max<double>(n, 1.0) * cells), n};
 }
 
+// The reference's preimage form: logits and classes multiplied by the sample mask, CE mean
+// over all B x E x P cells; a masked sample contributes ln 3 per cell and no gradient.
+LossTerm reference_goal_term(const std::string& head, const torch::Tensor& logits,
+                             const torch::Tensor& classes, const torch::Tensor& mask) {
+  const int64_t b = logits.size(0);
+  auto m = mask.view({b, 1, 1, 1});
+  auto zeroed = logits * m;                                             // (B x E x P x 3)
+  auto cls = classes * mask.view({b, 1, 1}).to(classes.scalar_type());  // (B x E x P)
+  auto ce = F::cross_entropy(zeroed.reshape({-1, 3}), cls.reshape({-1}));
+  return {head, ce, static_cast<double>(b)};
+}
+
 LossTerm binary_term(const std::string& head, const torch::Tensor& logits,
                      const torch::Tensor& labels, const torch::Tensor& mask) {
   const int64_t b = logits.size(0);
@@ -35,10 +49,18 @@ LossTerm binary_term(const std::string& head, const torch::Tensor& logits,
 }  // namespace
 
 Losses compute_losses(const models::Outputs& out, const models::Batch& batch) {
+  return compute_losses(out, batch, PreimageLoss::kMasked);
+}
+
+Losses compute_losses(const models::Outputs& out, const models::Batch& batch,
+                      PreimageLoss preimage) {
   Losses l;
   if (out.preimage.defined()) {
-    l.terms.push_back(
-        goal_term("preimage", out.preimage, batch.preimage_classes, batch.preimage_mask));
+    l.terms.push_back(preimage == PreimageLoss::kReference
+                          ? reference_goal_term("preimage", out.preimage, batch.preimage_classes,
+                                                batch.preimage_mask)
+                          : goal_term("preimage", out.preimage, batch.preimage_classes,
+                                      batch.preimage_mask));
   }
   if (out.reachable.defined()) {
     l.terms.push_back(binary_term("reachable", out.reachable, batch.reachable, {}));

@@ -31,6 +31,11 @@ struct Losses {
   std::vector<LossTerm> terms;
 };
 
+// `preimage`: the form of the preimage term (trainer.h PreimageLoss; kMasked is the true masked
+// mean above); every other term is the same in both forms.
+enum class PreimageLoss;
+Losses compute_losses(const models::Outputs& out, const models::Batch& batch,
+                      PreimageLoss preimage);
 Losses compute_losses(const models::Outputs& out, const models::Batch& batch);
 
 // Epoch accumulator of losses and accuracies. Accuracies: binary heads "acc/<head>" (argmax,

@@ -57,7 +57,21 @@ nlohmann::json TrainOptions::to_json() const {
                       {"hidden", hidden}};
   // Absent = auto, so the configs of earlier runs (and reproduce stages) stay valid.
   if (sampler != Sampler::kAuto) j["sampler"] = sampler_name(sampler);
+  // Likewise absent at their defaults.
+  if (preimage_loss != PreimageLoss::kMasked) j["preimage_loss"] = preimage_loss_name(preimage_loss);
+  if (dummy_dependency_rows) j["dummy_dependency_rows"] = true;
   return j;
+}
+
+std::string_view preimage_loss_name(PreimageLoss l) {
+  return l == PreimageLoss::kReference ? "reference" : "masked";
+}
+
+Result<PreimageLoss> parse_preimage_loss(std::string_view name) {
+  for (PreimageLoss l : {PreimageLoss::kMasked, PreimageLoss::kReference}) {
+    if (name == preimage_loss_name(l)) return l;
+  }
+  return Error{fmt::format("--preimage-loss '{}': expected masked or reference", name)};
 }
 
 std::string_view sampler_name(Sampler s) {
@@ -203,7 +217,8 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
 
   // Samples of both files. Image batches carry only the crop table (PlannerNet::encode encodes
   // each distinct crop once).
-  const models::SampleOptions sample_options{.image_states = false};
+  const models::SampleOptions sample_options{
+      .image_states = false, .dummy_dependency_rows = options.dummy_dependency_rows};
   auto train_set = models::SampleSet::create(inputs.train, sample_options);
   if (!train_set.ok()) return Error{"training data: " + train_set.error().message};
   auto val_set = models::SampleSet::create(inputs.val, sample_options);
@@ -254,6 +269,12 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
     }
     if (t.value("sampler", std::string("auto")) != sampler_name(options.sampler)) {
       return Error{fmt::format("--resume: {} used another sampler", dir.string())};
+    }
+    if (t.value("preimage_loss", std::string("masked")) !=
+            preimage_loss_name(options.preimage_loss) ||
+        t.value("dummy_dependency_rows", false) != options.dummy_dependency_rows) {
+      return Error{fmt::format("--resume: {} used another loss form or dependency rows",
+                               dir.string())};
     }
     if (!loaded->optimizer.has_value()) {
       return Error{fmt::format("--resume: epoch_{}.pt has no optimizer state", start_epoch)};
@@ -324,7 +345,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
                         options.quiet);
       while (auto batch = loader.next()) {
         auto out = net->forward(*batch);
-        auto losses = compute_losses(out, *batch);
+        auto losses = compute_losses(out, *batch, options.preimage_loss);
         optimizer.zero_grad();
         losses.total.backward();
         optimizer.step();
@@ -348,7 +369,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
                                  derive_seed(options.seed, "val", 0), options.workers);
       while (auto batch = loader.next()) {
         auto out = net->forward(*batch);
-        va.metrics.add(out, *batch, compute_losses(out, *batch));
+        va.metrics.add(out, *batch, compute_losses(out, *batch, options.preimage_loss));
         ++va.steps;
       }
       RPN_RETURN_IF_ERROR(loader.status());

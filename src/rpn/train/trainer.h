@@ -37,6 +37,14 @@ enum class Sampler { kAuto, kIid, kRuns };
 inline constexpr int kRunLength = 8;
 std::string_view sampler_name(Sampler s);
 Result<Sampler> parse_sampler(std::string_view name);  // "auto", "iid", "runs"
+
+// The preimage loss (docs/decisions.md T-1, A-4). kMasked (L2, the default): the mean over the
+// cells of the samples whose preimage mask is 1. kReference: the reference's form, the logits and
+// targets multiplied by the mask and the mean over all B*E*P cells (a masked sample adds ln 3 per
+// cell and no gradient, so the term's gradient shrinks by the fraction of masked-in samples).
+enum class PreimageLoss { kMasked, kReference };
+std::string_view preimage_loss_name(PreimageLoss l);
+Result<PreimageLoss> parse_preimage_loss(std::string_view name);  // "masked", "reference"
 struct TrainOptions {
   models::ModelKind kind = models::ModelKind::kRpn;
   std::filesystem::path out;    // run directory
@@ -53,6 +61,11 @@ struct TrainOptions {
   bool quiet = false;           // no progress bar
   std::string label;            // progress-bar prefix ("kitchen-rpn"); display only, not recorded
   Sampler sampler = Sampler::kAuto;  // training order (validation is always in file order)
+  // Ablation switches (docs/decisions.md ); in the checkpoint's train config when set.
+  PreimageLoss preimage_loss = PreimageLoss::kMasked;
+  // The reference's dummy dependency row: a step without atom pairs trains the dependency head
+  // on an all-zero row (entities 0 and 0, no symbols) labelled 0, instead of no row (D-3, L3).
+  bool dummy_dependency_rows = false;
 
   // One line naming the bad field.
   Status validate() const;

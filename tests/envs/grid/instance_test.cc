@@ -271,3 +271,24 @@ TEST(GridInstance, DeterminismPinned) {
 
 }  // namespace
 }  // namespace rpn::envs::grid
+
+// Tasks x episodes (docs/decisions.md A-2): a task seed fixes the task draw (colours, lock coins)
+// and nothing else; without one every seed draws its own task, as before.
+TEST(DoorKeyInstance, TaskSeedFixesTheTaskNotTheLayout) {
+  const GridTaskOptions o = doorkey(3);
+  const Instance a = sample_instance(o, 11, uint64_t{99});
+  const Instance b = sample_instance(o, 12, uint64_t{99});
+  EXPECT_EQ(a.task_colours, b.task_colours);
+  EXPECT_EQ(a.problem.steps, b.problem.steps);  // same lock coins: same expert steps
+  EXPECT_FALSE(a.world.agent_x() == b.world.agent_x() && a.world.agent_y() == b.world.agent_y() &&
+               a.world.object(key_object(kDK, 0)).x == b.world.object(key_object(kDK, 0)).x);
+  // No task seed: the seed alone, unchanged by the option's existence.
+  const Instance c = sample_instance(o, 11);
+  const Instance d = sample_instance(o, 11, std::nullopt);
+  EXPECT_EQ(c.task_colours, d.task_colours);
+  EXPECT_EQ(c.world.agent_x(), d.world.agent_x());
+  // Over many task seeds the task draw keeps its distribution: every colour leads sometimes.
+  std::set<int> first;
+  for (uint64_t t = 0; t < 200; ++t) first.insert(sample_instance(o, 5, t).task_colours[0]);
+  EXPECT_EQ(first.size(), 6u);
+}

@@ -33,7 +33,7 @@ GridEnv::GridEnv(GridEnvOptions options)
 }
 
 const Problem& GridEnv::reset(uint64_t seed) {
-  instance_ = sample_instance(options_.task, seed);
+  instance_ = sample_instance(options_.task, seed, task_seed_);
   return instance_.problem;
 }
 

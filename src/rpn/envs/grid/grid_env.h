@@ -47,6 +47,14 @@ class GridEnv final : public Env {
   const symbolic::DomainPtr& domain() const override { return domain_; }
 
   const Problem& reset(uint64_t seed) override;
+  Status set_freeze_distractors(bool freeze) override {
+    options_.task.freeze_distractors = freeze;
+    return ok_status();
+  }
+  Status set_task_seed(std::optional<uint64_t> task_seed) override {
+    task_seed_ = task_seed;
+    return ok_status();
+  }
   const Problem& problem() const override { return instance_.problem; }
 
   symbolic::SymbolicState symbolic_state() const override;  // (N x 5)
@@ -81,6 +89,7 @@ class GridEnv final : public Env {
   GridEnvOptions options_;
   symbolic::DomainPtr domain_;
   Instance instance_;
+  std::optional<uint64_t> task_seed_;  // set_task_seed: tasks x episodes
   PosePlanner planner_;
 };
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cstdlib>
+#include <optional>
 
 #include "rpn/base/check.h"
 #include "rpn/base/rng.h"
@@ -51,19 +52,23 @@ void draw_distractor(Rng& rng, bool* locked, bool* open) {
   *open = !*locked && coin(rng);
 }
 
-Instance sample_doorkey(const GridTaskOptions& opt, uint64_t seed) {
+Instance sample_doorkey(const GridTaskOptions& opt, uint64_t seed,
+                        std::optional<uint64_t> task_seed) {
   constexpr Layout kL = Layout::kDoorKey;
   Rng rng(seed);
+  // The task draw's stream: the layout's own, or its own seed (tasks x episodes, docs A-2).
+  Rng task_own(task_seed.value_or(0));
+  Rng& task_rng = task_seed ? task_own : rng;
   Instance inst;
   inst.world = empty_world(kL);
   GridWorld& w = inst.world;
   const int d = opt.num_doors;
 
   // 1. Task draw: D distinct colours in random order, D fair lock coins.
-  const std::vector<int> perm = rng.permutation(kNumColours);
+  const std::vector<int> perm = task_rng.permutation(kNumColours);
   inst.task_colours.assign(perm.begin(), perm.begin() + d);
   std::vector<bool> task_locked(static_cast<size_t>(d));
-  for (int i = 0; i < d; ++i) task_locked[static_cast<size_t>(i)] = coin(rng);
+  for (int i = 0; i < d; ++i) task_locked[static_cast<size_t>(i)] = coin(task_rng);
 
   // Goal, steps, dependencies (4.1).
   Problem& p = inst.problem;
@@ -126,9 +131,12 @@ Instance sample_doorkey(const GridTaskOptions& opt, uint64_t seed) {
   return inst;
 }
 
-Instance sample_roomgoal(const GridTaskOptions& opt, uint64_t seed) {
+Instance sample_roomgoal(const GridTaskOptions& opt, uint64_t seed,
+                         std::optional<uint64_t> task_seed) {
   constexpr Layout kL = Layout::kRoomGoal;
   Rng rng(seed);
+  Rng task_own(task_seed.value_or(0));
+  Rng& task_rng = task_seed ? task_own : rng;
   Instance inst;
   inst.world = empty_world(kL);
   GridWorld& w = inst.world;
@@ -136,20 +144,20 @@ Instance sample_roomgoal(const GridTaskOptions& opt, uint64_t seed) {
   // 0. The training mix picks k-d or d-g by a fair coin first (G-2).
   RoomGoalVariant variant = opt.variant;
   if (variant == RoomGoalVariant::kTrainMix) {
-    variant = coin(rng) ? RoomGoalVariant::kDoorGoal : RoomGoalVariant::kKeyDoor;
+    variant = coin(task_rng) ? RoomGoalVariant::kDoorGoal : RoomGoalVariant::kKeyDoor;
   }
   inst.variant = variant;
   const bool goal_door_locked = variant != RoomGoalVariant::kDoorGoal;
   const bool do_goal = variant != RoomGoalVariant::kKeyDoor;
 
   // 1-2. Task draw: side room i gets colour door_colors[i] (door and tile); target index.
-  const std::vector<int> door_colours = rng.permutation(kNumColours);
+  const std::vector<int> door_colours = task_rng.permutation(kNumColours);
   int room_of[kNumColours] = {};
   for (int i = 0; i < 6; ++i) {
     inst.room_colour[i] = door_colours[static_cast<size_t>(i)];
     room_of[door_colours[static_cast<size_t>(i)]] = i;
   }
-  const int idx = static_cast<int>(rng.below(6));
+  const int idx = static_cast<int>(task_rng.below(6));
   const int tc = door_colours[static_cast<size_t>(idx)];
   inst.target_colour = tc;
 
@@ -242,11 +250,12 @@ GridWorld empty_world(Layout layout) {
   return w;
 }
 
-Instance sample_instance(const GridTaskOptions& options, uint64_t seed) {
+Instance sample_instance(const GridTaskOptions& options, uint64_t seed,
+                         std::optional<uint64_t> task_seed) {
   RPN_CHECK(options.validate().ok(), "invalid GridTaskOptions: {}",
             options.validate().error().message);
-  return options.layout == Layout::kDoorKey ? sample_doorkey(options, seed)
-                                            : sample_roomgoal(options, seed);
+  return options.layout == Layout::kDoorKey ? sample_doorkey(options, seed, task_seed)
+                                            : sample_roomgoal(options, seed, task_seed);
 }
 
 }  // namespace rpn::envs::grid

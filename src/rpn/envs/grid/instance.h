@@ -10,6 +10,7 @@
 //             agent (hallway room j, retried until the front cell is empty or a wall).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "rpn/base/result.h"
@@ -60,8 +61,13 @@ struct Instance {
   std::vector<int> task_colours;
 };
 
-// Precondition: options.validate() is ok.
-Instance sample_instance(const GridTaskOptions& options, uint64_t seed);
+// Precondition: options.validate() is ok. `task_seed` set: the task draw (DoorKey colours and lock
+// coins; RoomGoal mix coin, room permutation and target) comes from Rng(*task_seed) instead of the
+// layout's stream, so instances of one task seed share the task and differ in layout (the
+// reference's tasks x episodes structure, docs/decisions.md A-2); the layout draws keep their
+// order. Unset: everything from Rng(seed), as before.
+Instance sample_instance(const GridTaskOptions& options, uint64_t seed,
+                         std::optional<uint64_t> task_seed = std::nullopt);
 
 // The empty walls of each layout (RoomGoal: 3 x 3 rooms, hallway walls removed), no objects,
 // agent at the reference's start (1,1)/(6,6) facing east. For hand-made test states.
