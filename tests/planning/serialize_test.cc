@@ -60,6 +60,22 @@ TEST_F(SerializeTest, TieBreakPinnedWithADependency) {
   EXPECT_EQ(text(s.focus), "Open(door_green)");
 }
 
+TEST_F(SerializeTest, NetworkxTieBreakGoesHighestFirst) {
+  // The reference's networkx 2.8 order: independent doors go highest entity first; with
+  // red -> blue, blue still precedes red, and the free green door (generation 0, like red) comes
+  // between them: [red, green] then [blue], reversed.
+  const SerializeOptions nx{.tie_break = TieBreak::kNetworkx};
+  auto s = serialize_subgoals(o_, g("Open(door_blue) & Open(door_yellow) & Open(door_red)"), nx);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(blocks(s), "[Open(door_yellow)] [Open(door_blue)] [Open(door_red)]");
+  EXPECT_EQ(text(s.focus), "Open(door_yellow)");
+  o_.set_dep("Open(door_red)", "Open(door_blue)");
+  s = serialize_subgoals(o_, g("Open(door_red) & Open(door_green) & Open(door_blue)"), nx);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(blocks(s), "[Open(door_blue)] [Open(door_green)] [Open(door_red)]");
+  EXPECT_EQ(text(s.focus), "Open(door_blue)");
+}
+
 TEST_F(SerializeTest, DependencyComesFirst) {
   o_.set_dep("Open(door_red)", "Holding(key_blue)");
   auto s = serialize_subgoals(o_, g("Open(door_red) & Holding(key_blue)"), paper_);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
@@ -29,25 +30,26 @@ const std::vector<AblationSetting>& ablation_settings() {
     ref.freeze_distractors = ref.tasks = ref.reference_loss = ref.dummy_rows = ref.tie_break =
         ref.reference_serialization = true;
     v.push_back(ref);
-    AblationSetting s{"freeze-distractors",
-                      "distractor doors frozen per task colour set, in data and evaluation (A-1)"};
-    s.freeze_distractors = true;
-    v.push_back(s);
-    s = {"tasks", "tasks x episodes data: demos / 5 task draws, 5 layouts each (A-2)"};
-    s.tasks = true;
-    v.push_back(s);
-    s = {"preimage-loss", "the reference's logit-zeroing preimage loss over all cells (A-4)"};
-    s.reference_loss = true;
-    v.push_back(s);
-    s = {"dummy-rows", "the reference's all-zero dependency row for steps without pairs (A-5)"};
-    s.dummy_rows = true;
-    v.push_back(s);
-    s = {"tie-break", "evaluation: the networkx 2.8 block order (A-3), default models"};
-    s.tie_break = true;
-    v.push_back(s);
-    s = {"serialization", "evaluation: the reference's serialization variant (E-2), default models"};
-    s.reference_serialization = true;
-    v.push_back(s);
+    // One switch at a time.
+    auto one = [&v](std::string name, std::string description, bool AblationSetting::*on) {
+      AblationSetting s{std::move(name), std::move(description)};
+      s.*on = true;
+      v.push_back(std::move(s));
+    };
+    one("freeze-distractors",
+        "distractor doors frozen per task colour set, in data and evaluation (A-1)",
+        &AblationSetting::freeze_distractors);
+    one("tasks", "tasks x episodes data: demos / 5 task draws, 5 layouts each (A-2)",
+        &AblationSetting::tasks);
+    one("preimage-loss", "the reference's logit-zeroing preimage loss over all cells (A-4)",
+        &AblationSetting::reference_loss);
+    one("dummy-rows", "the reference's all-zero dependency row for steps without pairs (A-5)",
+        &AblationSetting::dummy_rows);
+    one("tie-break", "evaluation: the networkx 2.8 block order (A-3), default models",
+        &AblationSetting::tie_break);
+    one("serialization",
+        "evaluation: the reference's serialization variant (E-2), default models",
+        &AblationSetting::reference_serialization);
     return v;
   }();
   return settings;

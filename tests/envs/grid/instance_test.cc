@@ -269,9 +269,6 @@ TEST(GridInstance, DeterminismPinned) {
   EXPECT_EQ(layout_hash(roomgoal(RoomGoalVariant::kTrainMix), 0, 5), 4034327192747855465u);
 }
 
-}  // namespace
-}  // namespace rpn::envs::grid
-
 // Tasks x episodes (docs/decisions.md A-2): a task seed fixes the task draw (colours, lock coins)
 // and nothing else; without one every seed draws its own task, as before.
 TEST(DoorKeyInstance, TaskSeedFixesTheTaskNotTheLayout) {
@@ -292,3 +289,6 @@ TEST(DoorKeyInstance, TaskSeedFixesTheTaskNotTheLayout) {
   for (uint64_t t = 0; t < 200; ++t) first.insert(sample_instance(o, 5, t).task_colours[0]);
   EXPECT_EQ(first.size(), 6u);
 }
+
+}  // namespace
+}  // namespace rpn::envs::grid
