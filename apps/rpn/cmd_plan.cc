@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "flags.h"
 #include "planner_select.h"
+#include "rpn/base/files.h"
 #include "rpn/eval/episode_record.h"
 
 namespace rpn::cli {
@@ -59,6 +60,12 @@ int cmd_plan(const Context& ctx) {
       return report_error("plan", Error{"--frames and --html name different directories"});
     }
     o.dir = dir;
+  }
+  if (!o.dir.empty()) {
+    // Before the episode: an unwritable directory is an input error (exit 2), not a failed job.
+    if (auto st = check_output_directory(o.dir, o.html ? "--html" : "--frames"); !st.ok()) {
+      return report_error("plan", st.error());
+    }
   }
   o.print = [](const std::string& text) { std::fputs(text.c_str(), stdout); };
   // The instance is the same draw as `rpn eval` trial T of seed S (expert-solvable, G3).
