@@ -392,7 +392,8 @@ Status Ablations::write(double seconds, AblationResult& result) {
   if (!last.rows.empty()) report.table(last);
   std::vector<std::string> notes;
   for (const auto& s : ablation_settings()) notes.push_back(s.name + ": " + s.description);
-  report_tail(report, notes, cache_.stages(), table["provenance"]);
+  report_tail(report, notes, cache_.stages(), {{"ablations.json", "ablations.json"}},
+              table["provenance"]);
 
   result.stages = cache_.stages();
   result.table = table;
