@@ -273,7 +273,7 @@ std::vector<Case> cases() {
        "rpn train: --model: unknown model 'foo' (valid: rpn, ss-only, rp-only, e2e)"},
       {"unknown planner", ev({"--planner", "magic"}), 2, "rpn eval: *'magic'*"},
       {"unknown reproduction", {"reproduce", "chess"}, 2,
-       "rpn reproduce: 'chess': only 'grid' or 'kitchen' can be reproduced"},
+       "rpn reproduce: 'chess': only 'grid', 'kitchen' or 'ablations' can be reproduced"},
       // Dataset files.
       {"data missing", trd({"--data", "{d}/none.h5"}), 2,
        "rpn train: training data: cannot read '{d}/none.h5': no such file"},
