@@ -55,8 +55,8 @@ int cmd_train(const Context& ctx) {
       .value("threads", "torch intra-op threads", "1")
       .value("hidden", "hidden widths, e.g. 64,64,64 (default: per kind and domain)")
       .value("goal-null-input",
-             "on: goal inputs feed their Null channel (the reference; grid default), off: 0 "
-             "there (kitchen default; docs/decisions.md T-12), auto: the default",
+             "on: goal inputs feed their Null channel (the reference, the default), off: 0 "
+             "there (docs/decisions.md T-12), auto: the default",
              "auto")
       .value("preimage-loss",
              "masked (mean over the masked-in samples, T-1) or reference (the reference's "

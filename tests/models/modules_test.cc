@@ -203,16 +203,18 @@ TEST(PlannerNet, KitchenPiecesOfSpec23) {
   EXPECT_EQ(linear_in(*vmbp, "focus.mlp.0.weight"), 5706);
 }
 
-// T-12: kitchen models feed goal one-hots without their Null channel. The first layers' Null
-// weights are 0, the heads do not depend on what the Null channel holds, and a training step
-// leaves those weights at 0; grid models keep the reference's input.
-TEST(PlannerNet, KitchenGoalInputsIgnoreTheNullChannel) {
+// T-12 (an option): goal one-hots without their Null channel. The first layers' Null weights
+// are 0, the heads do not depend on what the Null channel holds, and a training step leaves
+// those weights at 0; the default keeps the reference's input.
+TEST(PlannerNet, GoalInputsWithoutTheNullChannelIgnoreIt) {
   EXPECT_TRUE(doorkey(ModelKind::kRpn).goal_null_input);
-  EXPECT_FALSE(kitchen(ModelKind::kRpn).goal_null_input);
-  EXPECT_EQ(kitchen(ModelKind::kRpn).to_json().at("goal_null_input"), false);
-  EXPECT_FALSE(doorkey(ModelKind::kRpn).to_json().contains("goal_null_input"));
+  EXPECT_TRUE(kitchen(ModelKind::kRpn).goal_null_input);
+  EXPECT_FALSE(kitchen(ModelKind::kRpn).to_json().contains("goal_null_input"));
+  ModelConfig config = kitchen(ModelKind::kRpn);
+  config.goal_null_input = false;
+  EXPECT_EQ(config.to_json().at("goal_null_input"), false);
   torch::manual_seed(0);
-  PlannerNet net(kitchen(ModelKind::kRpn));
+  PlannerNet net(config);
   auto null_cols = [](const torch::Tensor& w, int64_t first, int64_t cells) {
     return w.index_select(1, torch::arange(cells, torch::kLong) * 3 + (first + 2));
   };

@@ -212,7 +212,6 @@ ModelConfig default_model_config(ModelKind kind, std::string domain, std::string
   c.symbol_encoder = images ? 32 : 0;
   c.image_encoding = 32;
   c.pooled_reachable = images || kind == ModelKind::kRpOnly;
-  c.goal_null_input = !images;  // T-12
   return c;
 }
 

@@ -55,8 +55,8 @@ struct ModelConfig {
   bool pooled_reachable = false;           // per-entity + max reachable (ReachableNet)
   int reachable_hidden1 = 128;             // pooled reachable widths (hard-coded in the reference)
   int reachable_hidden2 = 64;
-  // Whether goal one-hots feed their Null channel (the reference) or 0 there (docs/decisions.md
-  // T-12: the default for image observations; the grid keeps the reference's input).
+  // Whether goal one-hots feed their Null channel (the reference, the default) or 0 there (an
+  // option, docs/decisions.md T-12; measured, not better).
   bool goal_null_input = true;
 
   ObservationKind observation_kind() const {

@@ -142,8 +142,6 @@ Status KitchenPipeline::train_stages() {
   std::vector<TrainStage> stages;
   for (const std::string p : {"rpn", "rp-only", "ss-only", "e2e"}) {
     stages.push_back(TrainStage::of("kitchen", p, data_info_));
-    // Recorded in the stage config, so runs trained with the reference's input retrain (T-12).
-    stages.back().goal_null_input = false;
   }
   auto r = run_train_stages(cache_, o_, train_data_, stages);
   if (!r.ok()) return r.error();

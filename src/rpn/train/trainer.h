@@ -63,7 +63,7 @@ struct TrainOptions {
   std::string label;            // progress-bar prefix ("kitchen-rpn"); display only, not recorded
   Sampler sampler = Sampler::kAuto;  // training order (validation is always in file order)
   // Goal inputs with or without their Null channel (docs/decisions.md T-12); unset = the
-  // model's default (without it for image observations).
+  // model's default (with it, the reference's input).
   std::optional<bool> goal_null_input;
   // Ablation switches (docs/decisions.md ); in the checkpoint's train config when set.
   PreimageLoss preimage_loss = PreimageLoss::kMasked;
