@@ -21,7 +21,7 @@ namespace {
 
 struct Target {
   reproduce::ReproduceScale scale;
-  reproduce::SweepScale sweep;  // kitchen only
+  reproduce::KitchenScale kitchen;  // kitchen only: the sweep and the encoder freeze epoch
 };
 
 // The scale of `what` named by --scale / --quick.
@@ -36,7 +36,7 @@ Result<Target> pick_scale(const std::string& what, const Flags& flags) {
   if (what == "kitchen") {
     auto k = reproduce::kitchen_scale(scale);
     if (!k.ok()) return k.error();
-    return Target{k->scale, k->sweep};
+    return Target{k->scale, *k};
   }
   if (scale == "full") return Target{reproduce::full_scale(), {}};
   if (scale == "quick") return Target{reproduce::quick_scale(), {}};
@@ -162,7 +162,9 @@ int cmd_reproduce(const Context& ctx) {
   if (ec) return report_error("reproduce", Error{"--out " + o.out.string() + ": " + ec.message()});
 
   if (what == "ablations") return run_ablations(ctx, *flags, o);
-  auto result = kitchen ? reproduce::reproduce_kitchen(ctx.tasks, o, target->sweep)
+  reproduce::KitchenScale kitchen_scale = target->kitchen;
+  kitchen_scale.scale = o.scale;  // with --epochs applied
+  auto result = kitchen ? reproduce::reproduce_kitchen(ctx.tasks, o, kitchen_scale)
                         : reproduce::reproduce_grid(ctx.tasks, o);
   if (!result.ok()) return report_error("reproduce", result.error(), kExitFailure);
   std::printf("\n%s", result->table_text.c_str());

@@ -65,6 +65,10 @@ int cmd_train(const Context& ctx) {
       .toggle("dummy-dependency-rows",
               "train a step without atom pairs on the reference's all-zero dependency row "
               "(label 0) instead of none (A-5)")
+      .value("freeze-encoder-after",
+             "image models: from epoch K+1 on, train the heads only, on the frozen encoder's "
+             "features (docs/decisions.md T-13); 0: never",
+             "0")
       .value("sampler", "training order: auto (runs for image data, else iid), iid or runs",
              "auto")
       .value("cache-dir", "where large datasets are cached uncompressed (default "
@@ -99,7 +103,8 @@ int cmd_train(const Context& ctx) {
   auto threads = flags->get_int("threads", 1, 64);
   auto stop = flags->get_int("stop-after", 0, 100000);
   auto data_mib = flags->get_int("data-memory-mib", 0, 1 << 20);
-  for (const auto* r : {&epochs, &batch, &workers, &threads, &stop, &data_mib}) {
+  auto freeze = flags->get_int("freeze-encoder-after", 0, 100000);
+  for (const auto* r : {&epochs, &batch, &workers, &threads, &stop, &data_mib, &freeze}) {
     if (!r->ok()) return report_error("train", r->error());
   }
   if (!seed.ok()) return report_error("train", seed.error());
@@ -111,6 +116,7 @@ int cmd_train(const Context& ctx) {
   opts.workers = static_cast<int>(*workers);
   opts.threads = static_cast<int>(*threads);
   opts.stop_after = static_cast<int>(*stop);
+  opts.freeze_encoder_after = static_cast<int>(*freeze);
   opts.resume = flags->has("resume");
   opts.force = flags->has("force");
   opts.quiet = flags->has("quiet");

@@ -29,8 +29,9 @@ inline void add_planner_flags(FlagParser& p) {
       .value("serialization", "paper (learning.md L1) or reference (the reference code's variant)",
              "paper")
       .value("tie-break",
-             "which independent block goes first: lowest (atom index, L1) or networkx (the "
-             "reference's networkx 2.8 order, docs/decisions.md A-3)",
+             "which independent block goes first: lowest (atom index, L1), networkx (the "
+             "reference's networkx 2.8 order, docs/decisions.md A-3) or highest (atom index, "
+             "T-13)",
              "lowest")
       .value("max-depth", "regression depth M", "10")
       .toggle("plain-torch",
@@ -52,7 +53,7 @@ struct PlannerChoice {
   std::string planner = "model";               // "model" (the checkpoint's planner) or "oracle"
   std::optional<std::filesystem::path> model;  // checkpoint; required for "model"
   std::string serialization = "paper";         // "paper" or "reference"
-  std::string tie_break = "lowest";            // "lowest" or "networkx"
+  std::string tie_break = "lowest";            // "lowest", "networkx" or "highest"
   int max_depth = 10;                          // M, in [1, 1000]
   bool plain_torch = false;                    // libtorch instead of the plain-C++ evaluator
 };
@@ -74,8 +75,10 @@ inline Result<PlannerSelection> select_planner(const PlannerChoice& choice,
     options.serialize.tie_break = planning::TieBreak::kLowest;
   } else if (choice.tie_break == "networkx") {
     options.serialize.tie_break = planning::TieBreak::kNetworkx;
+  } else if (choice.tie_break == "highest") {
+    options.serialize.tie_break = planning::TieBreak::kHighest;
   } else {
-    return Error{"--tie-break: '" + choice.tie_break + "' is not one of lowest, networkx"};
+    return Error{"--tie-break: '" + choice.tie_break + "' is not one of lowest, networkx, highest"};
   }
   if (choice.max_depth < 1 || choice.max_depth > 1000) {
     return Error{"option '--max-depth': " + std::to_string(choice.max_depth) +

@@ -76,6 +76,21 @@ TEST_F(SerializeTest, NetworkxTieBreakGoesHighestFirst) {
   EXPECT_EQ(text(s.focus), "Open(door_blue)");
 }
 
+TEST_F(SerializeTest, HighestTieBreakTakesTheHighestReadyBlock) {
+  // T-13's option: among the blocks whose dependencies are done, the one with the highest atom
+  // index goes first. With red -> blue, blue (ready, above green) first, then green (above red).
+  const SerializeOptions hi{.tie_break = TieBreak::kHighest};
+  auto s = serialize_subgoals(o_, g("Open(door_blue) & Open(door_yellow) & Open(door_red)"), hi);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(blocks(s), "[Open(door_yellow)] [Open(door_blue)] [Open(door_red)]");
+  o_.set_dep("Open(door_blue)", "Open(door_red)");
+  s = serialize_subgoals(o_, g("Open(door_red) & Open(door_green) & Open(door_blue)"), hi);
+  ASSERT_TRUE(s.ok());
+  // blue now waits for red: ready are red and green; green is higher.
+  EXPECT_EQ(blocks(s), "[Open(door_green)] [Open(door_red)] [Open(door_blue)]");
+  EXPECT_EQ(text(s.focus), "Open(door_green)");
+}
+
 TEST_F(SerializeTest, DependencyComesFirst) {
   o_.set_dep("Open(door_red)", "Holding(key_blue)");
   auto s = serialize_subgoals(o_, g("Open(door_red) & Holding(key_blue)"), paper_);

@@ -47,7 +47,7 @@ KitchenRun run_kitchen(const envs::TaskRegistry& registry, const fs::path& out) 
   o.paper = rpn::testing::source_dir() / "configs/paper/kitchen.json";
   o.command_line = "kitchen_reproduce_test";
   o.log = [&r](const std::string& line) { r.log.push_back(line); };
-  auto res = reproduce_kitchen(registry, o, scale->sweep);
+  auto res = reproduce_kitchen(registry, o, *scale);
   EXPECT_TRUE(res.ok()) << res.error().message;
   if (res.ok()) r.result = std::move(*res);
   for (const auto& s : r.result.stages) r.reused[s.name] = s.reused;

@@ -40,6 +40,43 @@ TEST(FlatAdam, MatchesTorchAdam) {
   EXPECT_EQ(flat.steps(), 30);
 }
 
+// Frozen parameters keep their values and moments; the others move exactly as an Adam over them
+// alone would (the step count, and so the bias correction, is shared).
+TEST(FlatAdam, FrozenParametersStayPut) {
+  torch::manual_seed(4);
+  models::Mlp a(models::MlpOptions{5, 3, {8}});
+  models::Mlp b(models::MlpOptions{5, 3, {8}});
+  {
+    torch::NoGradGuard no_grad;
+    auto pa = a->parameters(), pb = b->parameters();
+    for (size_t i = 0; i < pa.size(); ++i) pb[i].copy_(pa[i]);
+  }
+  FlatAdam flat(*a, AdamOptions{.lr = 1e-2});
+  EXPECT_EQ(flat.set_frozen("0.", true), 2);
+  auto first = b->named_parameters();
+  torch::optim::Adam ref({first["1.weight"], first["1.bias"]}, torch::optim::AdamOptions(1e-2));
+  const auto w0 = a->named_parameters()["0.weight"].clone();
+  for (int step = 0; step < 5; ++step) {
+    auto x = torch::randn({16, 5});
+    auto y = torch::randint(0, 3, {16});
+    flat.zero_grad();
+    torch::nn::functional::cross_entropy(a->forward(x), y).backward();
+    flat.step();
+    ref.zero_grad();
+    torch::nn::functional::cross_entropy(b->forward(x), y).backward();
+    ref.step();
+  }
+  auto pa = a->named_parameters();
+  EXPECT_TRUE(pa["0.weight"].equal(w0));
+  EXPECT_TRUE(flat.state().exp_avg.at("0.weight").abs().max().item<double>() == 0.0);
+  EXPECT_LT((pa["1.weight"] - first["1.weight"]).abs().max().item<double>(), 1e-7);
+  EXPECT_EQ(flat.set_frozen("0.", false), 2);
+  flat.zero_grad();
+  a->forward(torch::randn({4, 5})).sum().backward();
+  flat.step();
+  EXPECT_FALSE(a->named_parameters()["0.weight"].equal(w0));
+}
+
 TEST(FlatAdam, StateRoundTrip) {
   torch::manual_seed(3);
   models::Mlp a(models::MlpOptions{4, 2, {5}});

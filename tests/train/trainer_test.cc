@@ -21,21 +21,25 @@ namespace {
 
 using models::ModelKind;
 
-TrainInputs inputs() {
+TrainInputs inputs(bool images = false) {
   models::testing::SyntheticSpec spec;
-  spec.episodes = 24;
+  spec.images = images;
+  spec.pairs = images;
+  spec.episodes = images ? 6 : 24;
   spec.steps = 8;
   TrainInputs in;
   in.train = *data::StepStore::from_episodes(models::testing::synthetic_episodes(spec),
-                                             spec.num_objects, spec.predicates);
+                                             models::testing::synthetic_entities(spec),
+                                             spec.predicates);
   spec.seed = 2;
   spec.episodes = 6;
   in.val = *data::StepStore::from_episodes(models::testing::synthetic_episodes(spec),
-                                           spec.num_objects, spec.predicates);
+                                           models::testing::synthetic_entities(spec),
+                                           spec.predicates);
   in.domain = "synthetic";
   in.task = "synthetic";
   in.num_objects = spec.num_objects;
-  in.num_entities = spec.num_objects;
+  in.num_entities = models::testing::synthetic_entities(spec);
   in.num_predicates = spec.predicates;
   in.train_sha256 = "t";
   in.val_sha256 = "v";
@@ -230,6 +234,58 @@ TEST(Trainer, AblationSwitchesAreRecordedAndChecked) {
   auto r = train_model(o, inputs());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("another loss form"), std::string::npos);
+}
+
+// T-13: after the freeze epoch the image encoder keeps its weights while the heads train on; the
+// run equals one extended with the freeze later (the freeze had not taken effect), a resume that
+// would change a freeze already in effect is refused, and a raw-row model has nothing to freeze.
+TEST(Trainer, FreezeEncoderAfterKeepsTheEncoderAndResumesExactly) {
+  rpn::testing::TempDir dir;
+  const TrainInputs in = inputs(/*images=*/true);
+  auto o = options(dir / "frozen", 3);
+  o.batch_size = 8;
+  o.freeze_encoder_after = 1;
+  ASSERT_TRUE(train_model(o, in).ok());
+  auto e1 = weights(o.out / "epoch_1.pt"), e3 = weights(o.out / "epoch_3.pt");
+  int encoder = 0, heads_moved = 0;
+  for (const auto& [k, v] : e1) {
+    if (k.rfind("encoder.", 0) == 0) {
+      ++encoder;
+      EXPECT_TRUE(v.equal(e3.at(k))) << k;
+    } else if (!v.equal(e3.at(k))) {
+      ++heads_moved;
+    }
+  }
+  EXPECT_EQ(encoder, 8);  // 3 convolutions + the linear layer, weight and bias each
+  EXPECT_GT(heads_moved, 0);
+  auto m = models::load_checkpoint(o.out / "epoch_3.pt");
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->meta.train["freeze_encoder_after"], 1);
+
+  // One epoch without a freeze, then resumed with it: the same weights.
+  auto p = options(dir / "later", 1);
+  p.batch_size = 8;
+  ASSERT_TRUE(train_model(p, in).ok());
+  p.epochs = 3;
+  p.resume = true;
+  p.freeze_encoder_after = 1;
+  ASSERT_TRUE(train_model(p, in).ok());
+  EXPECT_TRUE(same(e3, weights(p.out / "epoch_3.pt")));
+
+  // Epoch 2 of `frozen` was trained frozen: resuming it unfrozen is refused.
+  o.epochs = 4;
+  o.resume = true;
+  o.freeze_encoder_after = 0;
+  auto r = train_model(o, in);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("froze its encoder after epoch 1"), std::string::npos)
+      << r.error().message;
+
+  auto g = options(dir / "grid", 2);
+  g.freeze_encoder_after = 1;
+  auto gr = train_model(g, inputs());
+  ASSERT_FALSE(gr.ok());
+  EXPECT_NE(gr.error().message.find("no image encoder to freeze"), std::string::npos);
 }
 
 }  // namespace

@@ -59,7 +59,8 @@ bool ordered_blocks(SubgoalOracle& oracle, const std::vector<symbolic::Atom>& at
   tie_key.reserve(cliques.size());
   for (const auto& c : cliques) {
     RPN_CHECK(!c.empty(), "empty clique");
-    tie_key.push_back(*std::min_element(c.begin(), c.end()));
+    tie_key.push_back(tie_break == TieBreak::kHighest ? -*std::max_element(c.begin(), c.end())
+                                                      : *std::min_element(c.begin(), c.end()));
   }
   const graph::DiGraph blocks_graph = graph::block_graph(g, cliques);
   const auto topo = tie_break == TieBreak::kNetworkx

@@ -32,8 +32,9 @@ enum class SerializationMode : uint8_t { kPaper, kReference };
 // Which ready block goes first (docs/decisions.md A-3). kLowest (the default, L1): the block with
 // the lowest atom index. kNetworkx: the reference's networkx 2.8 order over the cliques in
 // lexicographic order (graph::networkx_dependencies_first_order): among independent blocks the
-// one with the highest atom indices.
-enum class TieBreak : uint8_t { kLowest, kNetworkx };
+// one with the highest atom indices. kHighest: the block with the highest atom index (an
+// experiment, docs/decisions.md T-13).
+enum class TieBreak : uint8_t { kLowest, kNetworkx, kHighest };
 
 struct SerializeOptions {
   SerializationMode mode = SerializationMode::kPaper;

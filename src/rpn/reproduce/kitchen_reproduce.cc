@@ -20,14 +20,15 @@ json KitchenScale::to_json() const {
   json j = scale.to_json();
   j["sweep_trials"] = sweep.trials;
   j["sweep_seeds"] = sweep.seeds;
+  if (freeze_encoder_after > 0) j["freeze_encoder_after"] = freeze_encoder_after;
   return j;
 }
 
 // Sizes and the reasons for them: docs/decisions.md R-10.
 Result<KitchenScale> kitchen_scale(const std::string& name) {
-  if (name == "full") return KitchenScale{{"full", 10800, 1080, 4, 100, 5}, {100, 2}};
-  if (name == "quick") return KitchenScale{{"quick", 300, 60, 4, 10, 2}, {5, 1}};
-  if (name == "tiny") return KitchenScale{{"tiny", 4, 2, 1, 1, 1}, {1, 1}};
+  if (name == "full") return KitchenScale{{"full", 10800, 1080, 3, 100, 5}, {100, 2}, 2};
+  if (name == "quick") return KitchenScale{{"quick", 300, 60, 4, 10, 2}, {5, 1}, 2};
+  if (name == "tiny") return KitchenScale{{"tiny", 4, 2, 2, 1, 1}, {1, 1}, 1};
   return Error{fmt::format("--scale: '{}' is not one of full, quick, tiny", name)};
 }
 
@@ -61,10 +62,11 @@ constexpr std::pair<const char*, const char*> kExampleEpisodes[] = {{"kitchen-i6
 class KitchenPipeline {
  public:
   KitchenPipeline(const envs::TaskRegistry& registry, const ReproduceOptions& options,
-                  const SweepScale& sweep, PaperKitchen paper)
+                  const KitchenScale& kitchen, PaperKitchen paper)
       : registry_(registry),
         o_(options),
-        sweep_(sweep),
+        sweep_(kitchen.sweep),
+        freeze_encoder_after_(kitchen.freeze_encoder_after),
         paper_(std::move(paper)),
         cache_({options.out, options.force, options.command_line, options.log}) {}
 
@@ -82,6 +84,7 @@ class KitchenPipeline {
   const envs::TaskRegistry& registry_;
   const ReproduceOptions& o_;
   SweepScale sweep_;
+  int freeze_encoder_after_ = 0;
   PaperKitchen paper_;
   StageCache cache_;
   TrainData train_data_;
@@ -142,6 +145,7 @@ Status KitchenPipeline::train_stages() {
   std::vector<TrainStage> stages;
   for (const std::string p : {"rpn", "rp-only", "ss-only", "e2e"}) {
     stages.push_back(TrainStage::of("kitchen", p, data_info_));
+    stages.back().freeze_encoder_after = freeze_encoder_after_;
   }
   auto r = run_train_stages(cache_, o_, train_data_, stages);
   if (!r.ok()) return r.error();
@@ -181,7 +185,7 @@ Status KitchenPipeline::eval_task(const std::string& task, const std::string& pl
 
 Result<Tables> KitchenPipeline::tables() const {
   KitchenTableInputs in;
-  in.scale = {o_.scale, sweep_};
+  in.scale = {o_.scale, sweep_, freeze_encoder_after_};
   in.paper = paper_;
   in.evals = evals_;
   in.data = data_info_;
@@ -237,11 +241,17 @@ Result<ReproduceResult> KitchenPipeline::run() {
 
 Result<ReproduceResult> reproduce_kitchen(const envs::TaskRegistry& registry,
                                           const ReproduceOptions& options,
-                                          const SweepScale& sweep) {
-  RPN_RETURN_IF_ERROR(options.validate());
-  auto paper = load_paper_kitchen(options.paper);
+                                          const KitchenScale& kitchen) {
+  ReproduceOptions o = options;
+  o.scale = kitchen.scale;
+  RPN_RETURN_IF_ERROR(o.validate());
+  if (kitchen.freeze_encoder_after < 0) {
+    return Error{fmt::format("kitchen scale: the encoder freeze epoch {} is negative",
+                             kitchen.freeze_encoder_after)};
+  }
+  auto paper = load_paper_kitchen(o.paper);
   if (!paper.ok()) return paper.error();
-  KitchenPipeline p(registry, options, sweep, std::move(*paper));
+  KitchenPipeline p(registry, o, kitchen, std::move(*paper));
   return p.run();
 }
 

@@ -14,8 +14,7 @@
 //   reproduce::ReproduceOptions o;
 //   o.out = "results/kitchen";
 //   const auto scale = reproduce::kitchen_scale("quick");
-//   o.scale = scale->scale;
-//   auto result = reproduce::reproduce_kitchen(registry, o, scale->sweep);
+//   auto result = reproduce::reproduce_kitchen(registry, o, *scale);
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -36,7 +35,10 @@ struct SweepScale {
 struct KitchenScale {
   ReproduceScale scale;  // demos, epochs, trials x seeds of the six paper tasks
   SweepScale sweep;
-  nlohmann::json to_json() const;  // scale.to_json() plus sweep_trials, sweep_seeds
+  // Every model's image encoder is frozen after this many epochs, the heads train on to
+  // scale.epochs (docs/decisions.md T-13); 0: never.
+  int freeze_encoder_after = 0;
+  nlohmann::json to_json() const;  // scale.to_json() plus sweep_trials, sweep_seeds[, freeze]
 };
 
 // "full", "quick" or "tiny" (docs/cli.md "rpn reproduce kitchen" states the sizes and why);
@@ -56,7 +58,9 @@ std::vector<std::string> kitchen_sweep_tasks();
 
 // Errors (one line): invalid options, unreadable paper numbers, kitchen tasks missing from the
 // registry, a stage's failure (naming the stage), an I/O error.
+// `kitchen` sizes the run (its `scale` replaces options.scale).
 Result<ReproduceResult> reproduce_kitchen(const envs::TaskRegistry& registry,
-                                          const ReproduceOptions& options, const SweepScale& sweep);
+                                          const ReproduceOptions& options,
+                                          const KitchenScale& kitchen);
 
 }  // namespace rpn::reproduce

@@ -150,6 +150,7 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
   t.seed = s.seed.value_or(o.seed);
   t.preimage_loss = s.preimage_loss;
   t.dummy_dependency_rows = s.dummy_dependency_rows;
+  t.freeze_encoder_after = s.freeze_encoder_after;
   t.workers = s.batch_workers >= 0 ? s.batch_workers : (o.workers > 1 ? o.workers - 1 : 0);
   t.threads = s.threads;
   t.quiet = o.quiet;
@@ -348,6 +349,7 @@ Result<json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registr
                  {"max_depth", plan.max_depth}};
   // Absent at their defaults, so earlier records stay valid.
   if (s.tie_break == planning::TieBreak::kNetworkx) config["tie_break"] = "networkx";
+  if (s.tie_break == planning::TieBreak::kHighest) config["tie_break"] = "highest";
   if (e.freeze_distractors) config["freeze_distractors"] = true;
   for (const auto& [k, v] : s.extra_config.items()) config[k] = v;
   auto info = cache.run({s.name, s.out, {s.out}, config, {}}, [&]() -> Result<json> {

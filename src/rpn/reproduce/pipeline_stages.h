@@ -81,6 +81,8 @@ struct TrainStage {
   // Ablation switches (train::TrainOptions; in the config, via to_json, when set).
   train::PreimageLoss preimage_loss = train::PreimageLoss::kMasked;
   bool dummy_dependency_rows = false;
+  // > 0: the image encoder is frozen from epoch K + 1 on (docs/decisions.md T-13).
+  int freeze_encoder_after = 0;
 
   // "train <domain> <kind>" into runs/<domain>-<kind>, on the data stages "<domain>-train" and
   // "<domain>-val" of `data` (stage infos by key).

@@ -21,6 +21,8 @@ FlatAdam::FlatAdam(torch::nn::Module& module, AdamOptions options) : options_(op
     shapes_.push_back(p.value().sizes().vec());
     total += p.value().numel();
   }
+  frozen_.assign(names_.size(), false);
+  active_ = {{0, total}};
   params_ = torch::empty({total}, torch::kFloat32);
   grads_ = torch::zeros({total}, torch::kFloat32);
   exp_avg_ = torch::zeros({total}, torch::kFloat32);
@@ -44,10 +46,34 @@ void FlatAdam::step() {
   const double b1 = options_.beta1, b2 = options_.beta2;
   const double bias_correction1 = 1.0 - std::pow(b1, static_cast<double>(step_));
   const double bias_correction2 = 1.0 - std::pow(b2, static_cast<double>(step_));
-  exp_avg_.mul_(b1).add_(grads_, 1.0 - b1);
-  exp_avg_sq_.mul_(b2).addcmul_(grads_, grads_, 1.0 - b2);
-  auto denom = (exp_avg_sq_.sqrt() / std::sqrt(bias_correction2)).add_(options_.eps);
-  params_.addcdiv_(exp_avg_, denom, -options_.lr / bias_correction1);
+  for (const auto& [offset, numel] : active_) {
+    auto m = exp_avg_.narrow(0, offset, numel), v = exp_avg_sq_.narrow(0, offset, numel);
+    auto g = grads_.narrow(0, offset, numel);
+    m.mul_(b1).add_(g, 1.0 - b1);
+    v.mul_(b2).addcmul_(g, g, 1.0 - b2);
+    auto denom = (v.sqrt() / std::sqrt(bias_correction2)).add_(options_.eps);
+    params_.narrow(0, offset, numel).addcdiv_(m, denom, -options_.lr / bias_correction1);
+  }
+}
+
+int FlatAdam::set_frozen(const std::string& prefix, bool frozen) {
+  int matched = 0;
+  for (size_t i = 0; i < names_.size(); ++i) {
+    if (names_[i].compare(0, prefix.size(), prefix) == 0) {
+      frozen_[i] = frozen;
+      ++matched;
+    }
+  }
+  active_.clear();
+  for (size_t i = 0; i < names_.size(); ++i) {
+    if (frozen_[i]) continue;
+    if (!active_.empty() && active_.back().first + active_.back().second == offsets_[i]) {
+      active_.back().second += numels_[i];
+    } else {
+      active_.emplace_back(offsets_[i], numels_[i]);
+    }
+  }
+  return matched;
 }
 
 models::OptimizerState FlatAdam::state() const {

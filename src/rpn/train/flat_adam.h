@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rpn/models/checkpoint.h"
@@ -32,7 +33,12 @@ class FlatAdam {
   FlatAdam(torch::nn::Module& module, AdamOptions options);
 
   void zero_grad() { grads_.zero_(); }
+  // Updates every parameter not frozen; frozen ones keep their values and moments (the step
+  // count, and with it the bias correction, advances for all).
   void step();
+  // Freezes (or, with false, unfreezes) the parameters whose names start with `prefix`
+  // (docs/decisions.md T-13). Returns how many parameters matched.
+  int set_frozen(const std::string& prefix, bool frozen);
 
   int64_t steps() const { return step_; }
   // Moments by parameter name (copies), and restoring them (errors name a missing or misshapen
@@ -45,6 +51,9 @@ class FlatAdam {
   std::vector<std::string> names_;
   std::vector<int64_t> offsets_, numels_;
   std::vector<std::vector<int64_t>> shapes_;
+  std::vector<bool> frozen_;
+  // Maximal runs [offset, offset + numel) of trainable parameters in the flat buffers.
+  std::vector<std::pair<int64_t, int64_t>> active_;
   torch::Tensor params_, grads_, exp_avg_, exp_avg_sq_;  // (total)
   int64_t step_ = 0;
 };

@@ -40,6 +40,10 @@ Status TrainOptions::validate() const {
     return Error{fmt::format("--threads {}: must be in 1..64", threads)};
   if (stop_after < 0) return Error{"--stop-after: must be >= 0"};
   if (resume && force) return Error{"--resume and --force exclude each other"};
+  if (freeze_encoder_after < 0 || freeze_encoder_after > 100000) {
+    return Error{fmt::format("--freeze-encoder-after {}: must be in 0..100000",
+                             freeze_encoder_after)};
+  }
   for (int h : hidden) {
     if (h <= 0) return Error{fmt::format("--hidden: width {} is not positive", h)};
   }
@@ -61,6 +65,7 @@ nlohmann::json TrainOptions::to_json() const {
   // Likewise absent at their defaults.
   if (preimage_loss != PreimageLoss::kMasked) j["preimage_loss"] = preimage_loss_name(preimage_loss);
   if (dummy_dependency_rows) j["dummy_dependency_rows"] = true;
+  if (freeze_encoder_after > 0) j["freeze_encoder_after"] = freeze_encoder_after;
   return j;
 }
 
@@ -235,6 +240,11 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
                                              inputs.num_predicates, train_set->observation_shape());
   if (auto st = config.validate(); !st.ok()) return Error{"training data: " + st.error().message};
   if (options.goal_null_input) config.goal_null_input = *options.goal_null_input;
+  if (options.freeze_encoder_after > 0 &&
+      config.observation_kind() != models::ObservationKind::kImages) {
+    return Error{fmt::format("--freeze-encoder-after: a {} model has no image encoder to freeze",
+                             inputs.domain)};
+  }
   if (!options.hidden.empty()) {
     config.hidden = options.hidden;
     if (auto st = config.validate(); !st.ok()) return Error{"--hidden: " + st.error().message};
@@ -277,6 +287,17 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
         t.value("dummy_dependency_rows", false) != options.dummy_dependency_rows) {
       return Error{fmt::format("--resume: {} used another loss form or dependency rows",
                                dir.string())};
+    }
+    // The freeze epoch may change while it has not taken effect in the epochs done (T-13): a run
+    // extended with a freeze, or with a later one, equals one trained so from the start.
+    const int old_freeze = t.value("freeze_encoder_after", 0);
+    const bool old_took_effect = old_freeze > 0 && old_freeze < start_epoch;
+    const bool new_takes_effect =
+        options.freeze_encoder_after > 0 && options.freeze_encoder_after < start_epoch;
+    if ((old_took_effect || new_takes_effect) && old_freeze != options.freeze_encoder_after) {
+      return Error{fmt::format(
+          "--resume: {} froze its encoder after epoch {}, not {}, in the epochs it holds",
+          dir.string(), old_freeze, options.freeze_encoder_after)};
     }
     if (!loaded->optimizer.has_value()) {
       return Error{fmt::format("--resume: epoch_{}.pt has no optimizer state", start_epoch)};
@@ -336,6 +357,13 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
     {
       std::vector<int64_t> order = epoch_order(*train_set, sampler, options.seed, epoch);
       net->train();
+      // T-13: from epoch K + 1 on, the encoder neither gets a gradient (its backward is skipped)
+      // nor an update.
+      const bool frozen = options.freeze_encoder_after > 0 && epoch > options.freeze_encoder_after;
+      for (auto& p : net->named_parameters()) {
+        if (p.key().rfind("encoder.", 0) == 0) p.value().set_requires_grad(!frozen);
+      }
+      optimizer.set_frozen("encoder.", frozen);
       const Stopwatch wall;
       const double cpu0 = process_cpu_seconds();
       models::BatchLoader loader(*train_set, std::move(order), options.batch_size,

@@ -70,6 +70,9 @@ struct TrainOptions {
   // The reference's dummy dependency row: a step without atom pairs trains the dependency head
   // on an all-zero row (entities 0 and 0, no symbols) labelled 0, instead of no row (D-3, L3).
   bool dummy_dependency_rows = false;
+  // > 0: from epoch K + 1 on, the image encoder is frozen (no gradient, no Adam update) and only
+  // the heads train, on fixed features (docs/decisions.md T-13). 0: never. Image models only.
+  int freeze_encoder_after = 0;
 
   // One line naming the bad field.
   Status validate() const;
