@@ -29,10 +29,11 @@ inline void add_planner_flags(FlagParser& p) {
       .value("serialization", "paper (learning.md L1) or reference (the reference code's variant)",
              "paper")
       .value("tie-break",
-             "which independent block goes first: lowest (atom index, L1), networkx (the "
-             "reference's networkx 2.8 order, docs/decisions.md A-3) or highest (atom index, "
-             "T-13)",
-             "lowest")
+             "which independent block goes first: auto (progress for the kitchen, else "
+             "lowest; T-15), lowest (atom index, L1), networkx (the "
+             "reference's networkx 2.8 order, docs/decisions.md A-3), highest (atom index, "
+             "T-14) or progress (finish what was started first, T-15)",
+             "auto")
       .value("max-depth", "regression depth M", "10")
       .toggle("plain-torch",
               "run the networks through libtorch instead of the plain-C++ "
@@ -53,7 +54,7 @@ struct PlannerChoice {
   std::string planner = "model";               // "model" (the checkpoint's planner) or "oracle"
   std::optional<std::filesystem::path> model;  // checkpoint; required for "model"
   std::string serialization = "paper";         // "paper" or "reference"
-  std::string tie_break = "lowest";            // "lowest", "networkx" or "highest"
+  std::string tie_break = "auto";              // auto, lowest, networkx, highest, progress
   int max_depth = 10;                          // M, in [1, 1000]
   bool plain_torch = false;                    // libtorch instead of the plain-C++ evaluator
 };
@@ -71,14 +72,19 @@ inline Result<PlannerSelection> select_planner(const PlannerChoice& choice,
   } else {
     return Error{"--serialization: '" + ser + "' is not one of paper, reference"};
   }
-  if (choice.tie_break == "lowest") {
+  if (choice.tie_break == "auto") {
+    options.serialize.tie_break = planning::default_tie_break(domain->name());
+  } else if (choice.tie_break == "lowest") {
     options.serialize.tie_break = planning::TieBreak::kLowest;
   } else if (choice.tie_break == "networkx") {
     options.serialize.tie_break = planning::TieBreak::kNetworkx;
   } else if (choice.tie_break == "highest") {
     options.serialize.tie_break = planning::TieBreak::kHighest;
+  } else if (choice.tie_break == "progress") {
+    options.serialize.tie_break = planning::TieBreak::kProgress;
   } else {
-    return Error{"--tie-break: '" + choice.tie_break + "' is not one of lowest, networkx, highest"};
+    return Error{"--tie-break: '" + choice.tie_break +
+                 "' is not one of auto, lowest, networkx, highest, progress"};
   }
   if (choice.max_depth < 1 || choice.max_depth > 1000) {
     return Error{"option '--max-depth': " + std::to_string(choice.max_depth) +

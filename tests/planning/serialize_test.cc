@@ -91,6 +91,41 @@ TEST_F(SerializeTest, HighestTieBreakTakesTheHighestReadyBlock) {
   EXPECT_EQ(text(s.focus), "Open(door_green)");
 }
 
+TEST_F(SerializeTest, ProgressTieBreakFinishesWhatWasStarted) {
+  // T-15. Yellow depends on red, which is satisfied: yellow is started and goes first, ahead of
+  // the lower green and blue (the default's order).
+  const SerializeOptions pr{.tie_break = TieBreak::kProgress};
+  o_.set_sat("Open(door_red)");
+  o_.set_dep("Open(door_yellow)", "Open(door_red)");
+  const char* goal = "Open(door_red) & Open(door_green) & Open(door_blue) & Open(door_yellow)";
+  auto s = serialize_subgoals(o_, g(goal), pr);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(blocks(s), "[Open(door_yellow)] [Open(door_green)] [Open(door_blue)]");
+  EXPECT_EQ(text(s.focus), "Open(door_yellow)");
+  EXPECT_EQ(o_.dependency_calls, 1);  // one call, over all four atoms
+  s = serialize_subgoals(o_, g(goal), paper_);
+  EXPECT_EQ(blocks(s), "[Open(door_green)] [Open(door_blue)] [Open(door_yellow)]");
+}
+
+TEST_F(SerializeTest, ProgressTieBreakTakesTheStartedBlocksDependenciesNext) {
+  // Yellow depends on the satisfied red and on blue: yellow is started but not ready, so its
+  // dependency blue (active) goes before green (neither started nor needed by a started block),
+  // although green is lower than blue.
+  const SerializeOptions pr{.tie_break = TieBreak::kProgress};
+  o_.set_sat("Open(door_red)");
+  o_.set_dep("Open(door_yellow)", "Open(door_red)");
+  o_.set_dep("Open(door_yellow)", "Open(door_blue)");
+  auto s = serialize_subgoals(
+      o_, g("Open(door_red) & Open(door_green) & Open(door_blue) & Open(door_yellow)"), pr);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(blocks(s), "[Open(door_blue)] [Open(door_yellow)] [Open(door_green)]");
+  s = serialize_subgoals(
+      o_, g("Open(door_red) & Open(door_green) & Open(door_blue) & Open(door_yellow)"), paper_);
+  EXPECT_EQ(blocks(s), "[Open(door_green)] [Open(door_blue)] [Open(door_yellow)]");
+  EXPECT_EQ(default_tie_break("kitchen"), TieBreak::kProgress);
+  EXPECT_EQ(default_tie_break("doorkey"), TieBreak::kLowest);
+}
+
 TEST_F(SerializeTest, DependencyComesFirst) {
   o_.set_dep("Open(door_red)", "Holding(key_blue)");
   auto s = serialize_subgoals(o_, g("Open(door_red) & Holding(key_blue)"), paper_);

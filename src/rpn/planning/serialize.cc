@@ -31,20 +31,43 @@ std::string_view serialize_cause_name(SerializeCause cause) {
   return "?";
 }
 
+TieBreak default_tie_break(std::string_view domain) {
+  return domain == "kitchen" ? TieBreak::kProgress : TieBreak::kLowest;
+}
+
 namespace {
 
 // Blocks over the atoms `nodes` (indices into the goal's atoms): maximal mutual cliques ordered
 // dependencies-first, tie key = the block's lowest atom index. Returns false on a cycle (the
 // blocks are then left in clique order).
 bool ordered_blocks(SubgoalOracle& oracle, const std::vector<symbolic::Atom>& atoms,
-                    const std::vector<int>& nodes, float threshold, TieBreak tie_break,
-                    std::vector<std::vector<int>>& blocks) {
+                    const std::vector<uint8_t>& satisfied, const std::vector<int>& nodes,
+                    float threshold, TieBreak tie_break, std::vector<std::vector<int>>& blocks) {
   const int k = static_cast<int>(nodes.size());
-  // Dependency head on every ordered pair of the chosen atoms, in one batch.
-  std::vector<symbolic::Atom> sub(static_cast<size_t>(k));
-  for (int i = 0; i < k; ++i) sub[static_cast<size_t>(i)] = atoms[static_cast<size_t>(nodes[i])];
   graph::DiGraph g(k);
-  if (k >= 2) {
+  std::vector<uint8_t> started(static_cast<size_t>(k), 0);  // (K') kProgress only
+  if (tie_break == TieBreak::kProgress) {
+    // Dependency head on every ordered pair of all K atoms, in one batch: the graph over the
+    // chosen ones, and which of them depend on a satisfied atom.
+    const int all = static_cast<int>(atoms.size());
+    std::vector<float> p(static_cast<size_t>(all) * all, 0.0f);  // (K x K)
+    if (all >= 2) oracle.dependency(atoms, p);
+    for (int r = 0; r < k; ++r) {
+      const auto pr = static_cast<size_t>(nodes[static_cast<size_t>(r)]) * all;
+      for (int c = 0; c < k; ++c) {
+        if (r != c && p[pr + nodes[static_cast<size_t>(c)]] > threshold) g.add_edge(r, c);
+      }
+      for (int a = 0; a < all; ++a) {
+        if (satisfied[static_cast<size_t>(a)] && a != nodes[static_cast<size_t>(r)] &&
+            p[pr + a] > threshold) {
+          started[static_cast<size_t>(r)] = 1;
+        }
+      }
+    }
+  } else if (k >= 2) {
+    // Dependency head on every ordered pair of the chosen atoms, in one batch.
+    std::vector<symbolic::Atom> sub(static_cast<size_t>(k));
+    for (int i = 0; i < k; ++i) sub[static_cast<size_t>(i)] = atoms[static_cast<size_t>(nodes[i])];
     std::vector<float> p(static_cast<size_t>(k) * k, 0.0f);  // (K' x K')
     oracle.dependency(sub, p);
     for (int r = 0; r < k; ++r) {
@@ -63,6 +86,36 @@ bool ordered_blocks(SubgoalOracle& oracle, const std::vector<symbolic::Atom>& at
                                                       : *std::min_element(c.begin(), c.end()));
   }
   const graph::DiGraph blocks_graph = graph::block_graph(g, cliques);
+  if (tie_break == TieBreak::kProgress) {
+    // Active blocks: those holding a started atom, then every block they depend on (edges point
+    // from a block to its dependencies). Inactive blocks sort after every active one.
+    const int nb = static_cast<int>(cliques.size());
+    std::vector<uint8_t> active(static_cast<size_t>(nb), 0), begun(static_cast<size_t>(nb), 0);
+    std::vector<int> stack;
+    for (int b = 0; b < nb; ++b) {
+      for (int v : cliques[static_cast<size_t>(b)]) {
+        if (started[static_cast<size_t>(v)] && !active[static_cast<size_t>(b)]) {
+          active[static_cast<size_t>(b)] = begun[static_cast<size_t>(b)] = 1;
+          stack.push_back(b);
+        }
+      }
+    }
+    while (!stack.empty()) {
+      const int b = stack.back();
+      stack.pop_back();
+      for (int d : blocks_graph.successors(b)) {
+        if (!active[static_cast<size_t>(d)]) {
+          active[static_cast<size_t>(d)] = 1;
+          stack.push_back(d);
+        }
+      }
+    }
+    // Started blocks first, then the rest of the active ones, then the others.
+    for (int b = 0; b < nb; ++b) {
+      if (!begun[static_cast<size_t>(b)]) tie_key[static_cast<size_t>(b)] += k;
+      if (!active[static_cast<size_t>(b)]) tie_key[static_cast<size_t>(b)] += k;
+    }
+  }
   const auto topo = tie_break == TieBreak::kNetworkx
                         ? graph::networkx_dependencies_first_order(blocks_graph)
                         : graph::dependencies_first_order(blocks_graph, tie_key);
@@ -109,8 +162,8 @@ Serialization serialize_subgoals(SubgoalOracle& oracle, const symbolic::Goal& go
     s.cause = SerializeCause::kAllSatisfied;
     return s;
   }
-  if (!ordered_blocks(oracle, s.atoms, nodes, options.dependency_threshold, options.tie_break,
-                      s.blocks)) {
+  if (!ordered_blocks(oracle, s.atoms, s.satisfied, nodes, options.dependency_threshold,
+                      options.tie_break, s.blocks)) {
     s.cause = SerializeCause::kCycle;
     return s;
   }

@@ -32,9 +32,19 @@ enum class SerializationMode : uint8_t { kPaper, kReference };
 // Which ready block goes first (docs/decisions.md A-3). kLowest (the default, L1): the block with
 // the lowest atom index. kNetworkx: the reference's networkx 2.8 order over the cliques in
 // lexicographic order (graph::networkx_dependencies_first_order): among independent blocks the
-// one with the highest atom indices. kHighest: the block with the highest atom index (an
-// experiment, docs/decisions.md T-13).
-enum class TieBreak : uint8_t { kLowest, kNetworkx, kHighest };
+// one with the highest atom indices. kHighest: the block with the highest atom index
+// (docs/decisions.md T-14). kProgress (T-15): finish what was started first. A remaining atom is
+// *started* when it depends (predicted edge) on a goal atom already satisfied; a block is active
+// when it holds a started atom or is a dependency, directly or not, of an active block; among
+// ready blocks those holding a started atom go first, then the other active ones, then the
+// rest, each group by lowest atom index. Costs one dependency
+// call over all K atoms instead of the K' remaining ones.
+enum class TieBreak : uint8_t { kLowest, kNetworkx, kHighest, kProgress };
+
+// The tie-break `auto` resolves to (docs/decisions.md T-15): kProgress for the kitchen, whose
+// demonstrations finish each ingredient before the next, kLowest (L1) elsewhere (the grid tables
+// were measured with it).
+TieBreak default_tie_break(std::string_view domain);
 
 struct SerializeOptions {
   SerializationMode mode = SerializationMode::kPaper;

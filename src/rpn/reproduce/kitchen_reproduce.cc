@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "rpn/base/timer.h"
+#include "rpn/planning/serialize.h"
 #include "rpn/reproduce/kitchen_tables.h"
 #include "rpn/reproduce/paper.h"
 #include "rpn/reproduce/pipeline_stages.h"
@@ -171,6 +172,7 @@ Status KitchenPipeline::eval_task(const std::string& task, const std::string& pl
     s.eval.workers = o_.workers;
     s.eval.progress = !o_.quiet;
     s.extra_config = {{"teleport", false}};  // evaluation plans motions (kitchen K3)
+    s.tie_break = planning::default_tie_break("kitchen");  // T-15, as `rpn eval` does
     auto r = run_eval_stage(cache_, registry_, o_, s);
     if (!r.ok()) return r.error();
     shards.push_back(*r);
