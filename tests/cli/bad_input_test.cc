@@ -296,6 +296,12 @@ std::vector<Case> cases() {
        "(domain 'doorkey')"},
       {"validation is the training file", trd({"--val", "{d}/g.h5"}), 2,
        "rpn train: validation data: the validation file is the training file"},
+      {"encoder freeze on a grid model", trd({"--freeze-encoder-after", "1"}), 2,
+       "rpn train: --freeze-encoder-after: a doorkey model has no image encoder to freeze"},
+      {"encoder freeze negative", trd({"--freeze-encoder-after", "-1"}), 2,
+       "rpn train: option '--freeze-encoder-after': -1 is outside [0, 100000]"},
+      {"unknown tie-break", oracle({"--tie-break", "bogus"}), 2,
+       "rpn eval: --tie-break: 'bogus' is not one of auto, lowest, networkx, highest, progress"},
       // Checkpoints.
       {"model missing", ev({"--model", "{d}/none.pt"}), 2,
        "rpn eval: checkpoint {d}/none.pt: cannot read '{d}/none.pt': no such file"},
