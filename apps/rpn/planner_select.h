@@ -74,14 +74,8 @@ inline Result<PlannerSelection> select_planner(const PlannerChoice& choice,
   }
   if (choice.tie_break == "auto") {
     options.serialize.tie_break = planning::default_tie_break(domain->name());
-  } else if (choice.tie_break == "lowest") {
-    options.serialize.tie_break = planning::TieBreak::kLowest;
-  } else if (choice.tie_break == "networkx") {
-    options.serialize.tie_break = planning::TieBreak::kNetworkx;
-  } else if (choice.tie_break == "highest") {
-    options.serialize.tie_break = planning::TieBreak::kHighest;
-  } else if (choice.tie_break == "progress") {
-    options.serialize.tie_break = planning::TieBreak::kProgress;
+  } else if (auto t = planning::parse_tie_break(choice.tie_break)) {
+    options.serialize.tie_break = *t;
   } else {
     return Error{"--tie-break: '" + choice.tie_break +
                  "' is not one of auto, lowest, networkx, highest, progress"};

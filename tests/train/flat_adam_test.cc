@@ -10,15 +10,18 @@
 namespace rpn::train {
 namespace {
 
+// b's parameters := a's (two MLPs of one shape).
+void copy_parameters(models::Mlp& a, models::Mlp& b) {
+  torch::NoGradGuard no_grad;
+  auto pa = a->parameters(), pb = b->parameters();
+  for (size_t i = 0; i < pa.size(); ++i) pb[i].copy_(pa[i]);
+}
+
 TEST(FlatAdam, MatchesTorchAdam) {
   torch::manual_seed(3);
   models::Mlp a(models::MlpOptions{7, 3, {16, 16}});
   models::Mlp b(models::MlpOptions{7, 3, {16, 16}});
-  {
-    torch::NoGradGuard no_grad;
-    auto pa = a->parameters(), pb = b->parameters();
-    for (size_t i = 0; i < pa.size(); ++i) pb[i].copy_(pa[i]);
-  }
+  copy_parameters(a, b);
   torch::optim::Adam ref(a->parameters(), torch::optim::AdamOptions(1e-3));
   FlatAdam flat(*b, AdamOptions{.lr = 1e-3});
   for (int step = 0; step < 30; ++step) {
@@ -46,11 +49,7 @@ TEST(FlatAdam, FrozenParametersStayPut) {
   torch::manual_seed(4);
   models::Mlp a(models::MlpOptions{5, 3, {8}});
   models::Mlp b(models::MlpOptions{5, 3, {8}});
-  {
-    torch::NoGradGuard no_grad;
-    auto pa = a->parameters(), pb = b->parameters();
-    for (size_t i = 0; i < pa.size(); ++i) pb[i].copy_(pa[i]);
-  }
+  copy_parameters(a, b);
   FlatAdam flat(*a, AdamOptions{.lr = 1e-2});
   EXPECT_EQ(flat.set_frozen("0.", true), 2);
   auto first = b->named_parameters();

@@ -31,6 +31,24 @@ std::string_view serialize_cause_name(SerializeCause cause) {
   return "?";
 }
 
+std::string_view tie_break_name(TieBreak t) {
+  switch (t) {
+    case TieBreak::kLowest: return "lowest";
+    case TieBreak::kNetworkx: return "networkx";
+    case TieBreak::kHighest: return "highest";
+    case TieBreak::kProgress: return "progress";
+  }
+  return "lowest";
+}
+
+std::optional<TieBreak> parse_tie_break(std::string_view name) {
+  for (TieBreak t : {TieBreak::kLowest, TieBreak::kNetworkx, TieBreak::kHighest,
+                     TieBreak::kProgress}) {
+    if (name == tie_break_name(t)) return t;
+  }
+  return std::nullopt;
+}
+
 TieBreak default_tie_break(std::string_view domain) {
   return domain == "kitchen" ? TieBreak::kProgress : TieBreak::kLowest;
 }
@@ -44,35 +62,34 @@ bool ordered_blocks(SubgoalOracle& oracle, const std::vector<symbolic::Atom>& at
                     const std::vector<uint8_t>& satisfied, const std::vector<int>& nodes,
                     float threshold, TieBreak tie_break, std::vector<std::vector<int>>& blocks) {
   const int k = static_cast<int>(nodes.size());
+  // Dependency head on every ordered pair of the queried atoms, in one batch: the chosen ones,
+  // or all K for kProgress, which also needs which chosen atoms depend on a satisfied one.
+  const bool progress = tie_break == TieBreak::kProgress;
+  std::vector<symbolic::Atom> queried;
+  std::vector<int> row(static_cast<size_t>(k));  // chosen atom r -> its index in `queried`
+  if (progress) {
+    queried = atoms;
+    for (int r = 0; r < k; ++r) row[static_cast<size_t>(r)] = nodes[static_cast<size_t>(r)];
+  } else {
+    for (int r = 0; r < k; ++r) {
+      row[static_cast<size_t>(r)] = r;
+      queried.push_back(atoms[static_cast<size_t>(nodes[static_cast<size_t>(r)])]);
+    }
+  }
+  const int q = static_cast<int>(queried.size());
+  std::vector<float> p(static_cast<size_t>(q) * q, 0.0f);  // (Q x Q)
+  if (q >= 2 && (progress || k >= 2)) oracle.dependency(queried, p);
   graph::DiGraph g(k);
   std::vector<uint8_t> started(static_cast<size_t>(k), 0);  // (K') kProgress only
-  if (tie_break == TieBreak::kProgress) {
-    // Dependency head on every ordered pair of all K atoms, in one batch: the graph over the
-    // chosen ones, and which of them depend on a satisfied atom.
-    const int all = static_cast<int>(atoms.size());
-    std::vector<float> p(static_cast<size_t>(all) * all, 0.0f);  // (K x K)
-    if (all >= 2) oracle.dependency(atoms, p);
-    for (int r = 0; r < k; ++r) {
-      const auto pr = static_cast<size_t>(nodes[static_cast<size_t>(r)]) * all;
-      for (int c = 0; c < k; ++c) {
-        if (r != c && p[pr + nodes[static_cast<size_t>(c)]] > threshold) g.add_edge(r, c);
-      }
-      for (int a = 0; a < all; ++a) {
-        if (satisfied[static_cast<size_t>(a)] && a != nodes[static_cast<size_t>(r)] &&
-            p[pr + a] > threshold) {
-          started[static_cast<size_t>(r)] = 1;
-        }
-      }
+  for (int r = 0; r < k; ++r) {
+    const size_t pr = static_cast<size_t>(row[static_cast<size_t>(r)]) * q;
+    for (int c = 0; c < k; ++c) {
+      if (r != c && p[pr + row[static_cast<size_t>(c)]] > threshold) g.add_edge(r, c);
     }
-  } else if (k >= 2) {
-    // Dependency head on every ordered pair of the chosen atoms, in one batch.
-    std::vector<symbolic::Atom> sub(static_cast<size_t>(k));
-    for (int i = 0; i < k; ++i) sub[static_cast<size_t>(i)] = atoms[static_cast<size_t>(nodes[i])];
-    std::vector<float> p(static_cast<size_t>(k) * k, 0.0f);  // (K' x K')
-    oracle.dependency(sub, p);
-    for (int r = 0; r < k; ++r) {
-      for (int c = 0; c < k; ++c) {
-        if (r != c && p[static_cast<size_t>(r) * k + c] > threshold) g.add_edge(r, c);
+    for (int a = 0; progress && a < q; ++a) {
+      if (satisfied[static_cast<size_t>(a)] && a != row[static_cast<size_t>(r)] &&
+          p[pr + a] > threshold) {
+        started[static_cast<size_t>(r)] = 1;
       }
     }
   }
@@ -86,7 +103,7 @@ bool ordered_blocks(SubgoalOracle& oracle, const std::vector<symbolic::Atom>& at
                                                       : *std::min_element(c.begin(), c.end()));
   }
   const graph::DiGraph blocks_graph = graph::block_graph(g, cliques);
-  if (tie_break == TieBreak::kProgress) {
+  if (progress) {
     // Active blocks: those holding a started atom, then every block they depend on (edges point
     // from a block to its dependencies). Inactive blocks sort after every active one.
     const int nb = static_cast<int>(cliques.size());

@@ -18,6 +18,7 @@
 //   members is predicted satisfied; a cycle or no such block -> All Sat.
 
 #include <cstdint>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -40,6 +41,10 @@ enum class SerializationMode : uint8_t { kPaper, kReference };
 // rest, each group by lowest atom index. Costs one dependency
 // call over all K atoms instead of the K' remaining ones.
 enum class TieBreak : uint8_t { kLowest, kNetworkx, kHighest, kProgress };
+
+// "lowest", "networkx", "highest", "progress", and back (nullopt for any other name).
+std::string_view tie_break_name(TieBreak t);
+std::optional<TieBreak> parse_tie_break(std::string_view name);
 
 // The tie-break `auto` resolves to (docs/decisions.md T-15): kProgress for the kitchen, whose
 // demonstrations finish each ingredient before the next, kLowest (L1) elsewhere (the grid tables

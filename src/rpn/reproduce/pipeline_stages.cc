@@ -348,9 +348,9 @@ Result<json> run_eval_stage(StageCache& cache, const envs::TaskRegistry& registr
                   s.serialization == planning::SerializationMode::kPaper ? "paper" : "reference"},
                  {"max_depth", plan.max_depth}};
   // Absent at their defaults, so earlier records stay valid.
-  if (s.tie_break == planning::TieBreak::kNetworkx) config["tie_break"] = "networkx";
-  if (s.tie_break == planning::TieBreak::kHighest) config["tie_break"] = "highest";
-  if (s.tie_break == planning::TieBreak::kProgress) config["tie_break"] = "progress";
+  if (s.tie_break != planning::TieBreak::kLowest) {
+    config["tie_break"] = planning::tie_break_name(s.tie_break);
+  }
   if (e.freeze_distractors) config["freeze_distractors"] = true;
   for (const auto& [k, v] : s.extra_config.items()) config[k] = v;
   auto info = cache.run({s.name, s.out, {s.out}, config, {}}, [&]() -> Result<json> {
