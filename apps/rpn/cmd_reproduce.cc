@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "flags.h"
+#include "rpn/base/files.h"
 #include "rpn/reproduce/ablations.h"
 #include "rpn/reproduce/grid_reproduce.h"
 #include "rpn/reproduce/kitchen_reproduce.h"
@@ -160,6 +161,9 @@ int cmd_reproduce(const Context& ctx) {
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) return report_error("reproduce", Error{"--out " + o.out.string() + ": " + ec.message()});
+  // One reproduce per directory: a second one would race this one's stages.
+  auto lock = DirectoryLock::acquire(o.out, "rpn reproduce");
+  if (!lock.ok()) return report_error("reproduce", lock.error(), kExitFailure);
 
   if (what == "ablations") return run_ablations(ctx, *flags, o);
   reproduce::KitchenScale kitchen_scale = target->kitchen;

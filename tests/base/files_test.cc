@@ -144,5 +144,37 @@ TEST(Files, ClearOwnedDirectoryRemovesOnlyOwnFiles) {
   EXPECT_TRUE(fs::exists(dir / "plain"));
 }
 
+TEST(Files, DirectoryLockRefusesASecondOwnerUntilReleased) {
+  testing::TempDir dir;
+  {
+    auto first = DirectoryLock::acquire(dir.path(), "rpn reproduce");
+    ASSERT_TRUE(first.ok()) << first.error().message;
+    auto second = DirectoryLock::acquire(dir.path(), "rpn reproduce");
+    ASSERT_FALSE(second.ok());
+    const std::string msg = second.error().message;
+    EXPECT_NE(msg.find("in use by another rpn reproduce (pid " + std::to_string(getpid()) + ")"),
+              std::string::npos)
+        << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
+  // Released with its owner; the lock file stays and is reused.
+  EXPECT_TRUE(std::filesystem::exists(dir / ".rpn.lock"));
+  EXPECT_TRUE(DirectoryLock::acquire(dir.path(), "rpn reproduce").ok());
+  // A process that dies holding it (kill -9 is the same for the kernel) releases it too.
+  const pid_t child = fork();
+  if (child == 0) {
+    auto held = DirectoryLock::acquire(dir.path(), "rpn reproduce");
+    _exit(held.ok() ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_TRUE(DirectoryLock::acquire(dir.path(), "rpn reproduce").ok());
+  // A directory that cannot hold the file is an error naming it.
+  auto missing = DirectoryLock::acquire(dir / "no/such/dir", "rpn reproduce");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find(".rpn.lock"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace rpn

@@ -8,9 +8,11 @@
 #include "rpn/base/rng.h"
 #include "rpn/envs/expert.h"
 #include "rpn/envs/grid/grid_tasks.h"
+#include "rpn/eval/episode_record.h"
 #include "rpn/eval/evaluate.h"
 #include "rpn/planning/ground_truth_oracle.h"
 #include "rpn/symbolic/goal_text.h"
+#include "symbolic/test_domains.h"
 
 namespace rpn::eval {
 namespace {
@@ -264,6 +266,34 @@ TEST(EvaluateTest, BadOptionsAreErrors) {
   o.trials = 1;
   o.workers = 0;
   EXPECT_FALSE(o.validate().ok());
+}
+
+// The kitchen viewer's per-crop notes: each depth-0 goal atom under its entity's first object
+// with the satisfied head's p, and the subgoal's objects framed with p(reachable).
+TEST(CropNotes, SatisfiedUnderEachObjectAndTheSubgoalFramed) {
+  const auto d = symbolic::testing::kitchen_like_domain();
+  auto goal = symbolic::parse_goal(*d, "Cooked(tomato) & On(tomato, pot) & !Activated(stove)");
+  ASSERT_TRUE(goal.ok());
+  planning::PlanResult r;
+  r.status = planning::PlanStatus::kSubgoal;
+  planning::PlanRound first;
+  first.serialization.atoms = goal->atoms();  // canonical: Cooked(tomato), !Activated(stove),
+  first.serialization.p_satisfied = {0.25f, 0.5f, 0.1f};  // On(tomato, pot)
+  planning::PlanRound last;
+  last.p_reachable = 0.75f;
+  r.trace = {first, last};
+  r.subgoal = *symbolic::parse_goal(*d, "On(pot, stove)");
+  const auto notes = plan_crop_notes(*d, r);
+  ASSERT_EQ(notes.size(), 3u);
+  EXPECT_EQ(notes[0].lines, (std::vector<std::string>{"Cooked 0.25", "On pot 0.10"}));
+  EXPECT_FALSE(notes[0].highlight);
+  EXPECT_EQ(notes[1].lines, (std::vector<std::string>{"subgoal p=0.75"}));
+  EXPECT_TRUE(notes[1].highlight);
+  EXPECT_EQ(notes[2].lines, (std::vector<std::string>{"!Activated 0.50", "subgoal p=0.75"}));
+  EXPECT_TRUE(notes[2].highlight);
+  // A plan that ends without a subgoal frames nothing.
+  r.status = planning::PlanStatus::kMaxIter;
+  for (const auto& n : plan_crop_notes(*d, r)) EXPECT_FALSE(n.highlight);
 }
 
 }  // namespace

@@ -119,5 +119,33 @@ TEST(Font, EveryPrintableGlyphIsDistinctAndFitsItsBox) {
   }
 }
 
+TEST(Raster, CropSheetNotesAndHighlight) {
+  // Two 2x2 crops, black and white; the second with two note lines and a frame.
+  std::vector<uint8_t> data(2 * 2 * 2 * 3, 0);
+  std::fill(data.begin() + 12, data.end(), 255);
+  const Image plain = crop_sheet(data.data(), 2, 2, 2, {"a", "b"});
+  const Image noted =
+      crop_sheet(data.data(), 2, 2, 2, {"a", "b"}, {{}, {{"x 0.5", "y"}, true}});
+  // Cells are 8 wide; the notes add 2 lines of 8 px plus 2 px under every crop.
+  EXPECT_EQ(noted.width, plain.width);
+  EXPECT_EQ(noted.height, plain.height + 2 * kLineAdvance + 2);
+  // The second cell starts at x = 4 + 8 + 4 = 16; its crop at y = 4 + 12.
+  EXPECT_EQ(pixel(noted, 16, 16), kHighlight);
+  EXPECT_EQ(pixel(noted, 17, 19), kHighlight);  // the frame is 2 px wide: x 16-17, 22-23
+  EXPECT_EQ(pixel(noted, 19, 19), kWhite);      // inside it, the white crop
+  EXPECT_EQ(pixel(plain, 17, 19), kWhite);
+  EXPECT_EQ(pixel(noted, 4, 16), kBlack);       // the first crop: no frame
+  // Ink under the second crop (the note), none under the first.
+  bool ink_second = false, ink_first = false;
+  for (int y = 16 + 8 + 2; y < noted.height - 4; ++y) {
+    for (int x = 0; x < 8; ++x) {
+      ink_first |= pixel(noted, 4 + x, y) == kBlack;
+      ink_second |= pixel(noted, 16 + x, y) == kBlack;
+    }
+  }
+  EXPECT_TRUE(ink_second);
+  EXPECT_FALSE(ink_first);
+}
+
 }  // namespace
 }  // namespace rpn::viz

@@ -1,6 +1,7 @@
 #include "rpn/base/files.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -209,6 +210,36 @@ Result<std::string> read_file(const std::filesystem::path& path) {
   ss << in.rdbuf();
   if (in.bad()) return Error{fmt::format("cannot read '{}'", path.string())};
   return ss.str();
+}
+
+Result<DirectoryLock> DirectoryLock::acquire(const std::filesystem::path& dir,
+                                            std::string_view what) {
+  const std::filesystem::path file = dir / ".rpn.lock";
+  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return Error{fmt::format("{}: {}", file.string(), std::strerror(errno))};
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd, buf, sizeof(buf) - 1, 0);
+    ::close(fd);
+    if (err != EWOULDBLOCK) return Error{fmt::format("{}: {}", file.string(), std::strerror(err))};
+    std::string pid = n > 0 ? std::string(buf, static_cast<size_t>(n)) : std::string("?");
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    return Error{fmt::format("{} is in use by another {} (pid {}); wait for it or stop it first",
+                             dir.string(), what, pid)};
+  }
+  const std::string pid = fmt::format("{}\n", static_cast<long>(::getpid()));
+  if (::ftruncate(fd, 0) != 0 ||
+      ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    const int err = errno;
+    ::close(fd);
+    return Error{fmt::format("{}: {}", file.string(), std::strerror(err))};
+  }
+  return DirectoryLock(fd);
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
 }
 
 }  // namespace rpn

@@ -67,4 +67,23 @@ Status clear_owned_directory(const std::filesystem::path& dir,
                              const std::function<bool(std::string_view name)>& owned,
                              std::string_view flag = "--out");
 
+// An exclusive lock on a directory some long job writes (`rpn reproduce --out DIR`): flock(2) on
+// DIR/.rpn.lock, which holds the owner's pid, released when the object dies or the process ends
+// (kill -9 included: the kernel drops the lock, the file stays and is reused). A second process
+// asking for the same directory is refused at once instead of racing the first one's stages.
+class DirectoryLock {
+ public:
+  // Errors: the directory is locked by another process (its pid named), or the lock file cannot
+  // be created. `what` names the job in the message ("rpn reproduce").
+  static Result<DirectoryLock> acquire(const std::filesystem::path& dir, std::string_view what);
+  DirectoryLock(DirectoryLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+  DirectoryLock& operator=(DirectoryLock&&) = delete;
+  DirectoryLock(const DirectoryLock&) = delete;
+  ~DirectoryLock();
+
+ private:
+  explicit DirectoryLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
+
 }  // namespace rpn

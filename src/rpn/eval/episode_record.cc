@@ -24,11 +24,45 @@ bool is_crop_observation(const envs::Observation& obs) {
   return obs.shape.size() == 4 && obs.shape[3] == 3 && obs.shape[1] > 0 && obs.shape[2] > 0;
 }
 
-Image contact_sheet(const envs::Observation& obs, const symbolic::Domain& d) {
+Image contact_sheet(const envs::Observation& obs, const symbolic::Domain& d,
+                    const planning::PlanResult* plan) {
   std::vector<std::string> names;
   for (int i = 0; i < static_cast<int>(obs.shape[0]); ++i) names.push_back(d.object(i).name);
+  const std::vector<viz::CropNote> notes = plan ? plan_crop_notes(d, *plan)
+                                                : std::vector<viz::CropNote>();
   return viz::crop_sheet(obs.data.data(), static_cast<int>(obs.shape[0]),
-                         static_cast<int>(obs.shape[1]), static_cast<int>(obs.shape[2]), names);
+                         static_cast<int>(obs.shape[1]), static_cast<int>(obs.shape[2]), names,
+                         notes);
+}
+
+std::vector<viz::CropNote> plan_crop_notes(const symbolic::Domain& d,
+                                           const planning::PlanResult& plan) {
+  std::vector<viz::CropNote> notes(static_cast<size_t>(d.num_objects()));
+  auto first_object = [&](symbolic::EntityId e) {
+    return static_cast<size_t>(d.entity_objects(e).front());
+  };
+  if (!plan.trace.empty()) {
+    const planning::Serialization& s = plan.trace.front().serialization;
+    for (size_t k = 0; k < s.atoms.size() && k < s.p_satisfied.size(); ++k) {
+      const symbolic::Atom& a = s.atoms[k];
+      const std::vector<symbolic::ObjectId> objects = d.entity_objects(a.entity);
+      std::string line = (a.value ? "" : "!") + d.predicate(a.predicate).name;
+      if (objects.size() == 2) line += " " + d.object(objects[1]).name;
+      line += fmt::format(" {:.2f}", s.p_satisfied[k]);
+      notes[first_object(a.entity)].lines.push_back(std::move(line));
+    }
+  }
+  if (plan.status == planning::PlanStatus::kSubgoal && !plan.trace.empty()) {
+    const float p = plan.trace.back().p_reachable;
+    for (const symbolic::Atom& a : plan.subgoal.atoms()) {
+      for (symbolic::ObjectId o : d.entity_objects(a.entity)) {
+        viz::CropNote& note = notes[static_cast<size_t>(o)];
+        if (!note.highlight) note.lines.push_back(fmt::format("subgoal p={:.2f}", p));
+        note.highlight = true;
+      }
+    }
+  }
+  return notes;
 }
 
 Status RecordOptions::validate() const {
@@ -50,11 +84,12 @@ class LabellingPlanner final : public planning::Planner {
   std::string_view name() const override { return inner_.name(); }
   planning::PlanResult plan(const envs::Env& env, const symbolic::Goal& goal) override {
     ++calls;
-    if (keep_crops_) {
-      const envs::Observation obs = env.observe();
-      crops = is_crop_observation(obs) ? contact_sheet(obs, *env.domain()) : Image();
-    }
+    envs::Observation obs;
+    if (keep_crops_) obs = env.observe();  // what the planner sees, before it plans
     auto r = inner_.plan(env, goal);
+    if (keep_crops_) {
+      crops = is_crop_observation(obs) ? contact_sheet(obs, *env.domain(), &r) : Image();
+    }
     label = r.status == planning::PlanStatus::kSubgoal
                 ? symbolic::format_goal(*env.domain(), r.subgoal)
                 : std::string(planning::plan_status_name(r.status));

@@ -19,6 +19,7 @@
 #include "rpn/eval/episode.h"
 #include "rpn/planning/planner.h"
 #include "rpn/symbolic/domain.h"
+#include "rpn/viz/raster.h"
 
 namespace rpn::eval {
 
@@ -54,8 +55,16 @@ Result<EpisodeRecord> record_episode(envs::Env& env, planning::Planner& planner,
                                      const RecordOptions& options);
 
 // Image-crop observations (kitchen: N x 24 x 24 x 3) as a contact sheet: the crops x4 under
-// their objects' names, 6 columns (rpn render, rpn plan --html).
+// their objects' names, 6 columns (rpn render, rpn plan --html). With a plan, each crop also
+// shows the planner's predictions about it (plan_crop_notes).
 bool is_crop_observation(const envs::Observation& obs);
-Image contact_sheet(const envs::Observation& obs, const symbolic::Domain& domain);
+Image contact_sheet(const envs::Observation& obs, const symbolic::Domain& domain,
+                    const planning::PlanResult* plan = nullptr);
+
+// Per object (N notes): the task goal's atoms whose entity starts with that object, each with
+// the satisfied head's p (depth 0 of the plan: "Cooked 0.99", "On plate_1 0.02"), and a frame
+// plus "subgoal p=.." (p(reachable) of the chosen block) on the objects of the returned subgoal.
+std::vector<viz::CropNote> plan_crop_notes(const symbolic::Domain& domain,
+                                           const planning::PlanResult& plan);
 
 }  // namespace rpn::eval

@@ -168,6 +168,7 @@ Serialization serialize_subgoals(SubgoalOracle& oracle, const symbolic::Goal& go
     s.satisfied[static_cast<size_t>(i)] =
         p_sat[static_cast<size_t>(i)] > options.satisfied_threshold;
   }
+  s.p_satisfied = std::move(p_sat);
   // The atoms the graph is built over: the unsatisfied ones (paper) or all (reference).
   std::vector<int> nodes;
   for (int i = 0; i < k; ++i) {

@@ -70,6 +70,7 @@ std::string_view serialize_cause_name(SerializeCause cause);
 struct Serialization {
   std::vector<symbolic::Atom> atoms;  // (K) the goal's atoms, canonical order
   std::vector<uint8_t> satisfied;     // (K) 1 = predicted satisfied
+  std::vector<float> p_satisfied;     // (K) the satisfied head's probabilities
   // Blocks as indices into `atoms`, each ascending. Dependencies-first order when the block
   // graph is acyclic, else the clique order (lexicographic). kPaper: satisfied atoms are in no
   // block.

@@ -234,7 +234,11 @@ TextSize text_size(std::string_view text, int scale) {
   return {width, ((lines - 1) * kLineAdvance + kGlyphHeight) * scale};
 }
 
-Image crop_sheet(const uint8_t* data, int n, int h, int w, const std::vector<std::string>& names) {
+Image crop_sheet(const uint8_t* data, int n, int h, int w, const std::vector<std::string>& names,
+                 const std::vector<CropNote>& notes) {
+  size_t note_lines = 0;
+  for (const CropNote& note : notes) note_lines = std::max(note_lines, note.lines.size());
+  constexpr int kName = 12;  // the name strip above the crop
   std::vector<Image> cells;
   for (int i = 0; i < n; ++i) {
     Image crop(w, h);
@@ -242,9 +246,27 @@ Image crop_sheet(const uint8_t* data, int n, int h, int w, const std::vector<std
     std::copy(data + static_cast<size_t>(i) * bytes, data + static_cast<size_t>(i + 1) * bytes,
               crop.rgb.begin());
     const Image big = scale_nearest(crop, 4);
-    Image cell = filled(big.width, big.height + 12, kWhite);
-    blit(cell, big, 0, 12);
+    const int notes_h = note_lines > 0 ? static_cast<int>(note_lines) * kLineAdvance + 2 : 0;
+    Image cell = filled(big.width, big.height + kName + notes_h, kWhite);
+    blit(cell, big, 0, kName);
     if (static_cast<size_t>(i) < names.size()) draw_text(cell, 1, 2, names[size_t(i)], kBlack);
+    if (static_cast<size_t>(i) < notes.size()) {
+      const CropNote& note = notes[static_cast<size_t>(i)];
+      if (note.highlight) {
+        for (int t = 0; t < 2; ++t) {  // a frame inside the crop's area
+          fill_rect(cell, 0, kName + t, big.width, 1, kHighlight);
+          fill_rect(cell, 0, kName + big.height - 1 - t, big.width, 1, kHighlight);
+          fill_rect(cell, t, kName, 1, big.height, kHighlight);
+          fill_rect(cell, big.width - 1 - t, kName, 1, big.height, kHighlight);
+        }
+      }
+      int y = kName + big.height + 2;
+      for (std::string line : note.lines) {
+        while (!line.empty() && text_size(line).width > big.width - 1) line.pop_back();
+        draw_text(cell, 1, y, line, kBlack);
+        y += kLineAdvance;
+      }
+    }
     cells.push_back(std::move(cell));
   }
   return tile(cells, 6, 4);

@@ -51,9 +51,19 @@ inline constexpr int kLineAdvance = 8;
 // Draws `text` with its top-left at (x, y), scaled by `scale` (>= 1), clipped.
 void draw_text(Image& image, int x, int y, std::string_view text, Rgb colour, int scale = 1);
 
+// What a contact sheet shows under one crop: a few text lines (e.g. the planner's predictions
+// about the goal atoms of that object) and whether to frame the crop (e.g. it is in the subgoal).
+struct CropNote {
+  std::vector<std::string> lines;  // drawn under the crop, cut to its width
+  bool highlight = false;          // a 2-pixel red frame around the crop
+};
+inline constexpr Rgb kHighlight{220, 30, 30};
+
 // A labelled contact sheet of n image crops (h x w x 3 each, row-major, back to back in `data`):
 // each crop scaled x4 under its name, 6 columns (kitchen observations: rpn render, rpn plan).
-Image crop_sheet(const uint8_t* data, int n, int h, int w, const std::vector<std::string>& names);
+// notes[i], when given, is drawn under crop i; every cell gets room for the longest note.
+Image crop_sheet(const uint8_t* data, int n, int h, int w, const std::vector<std::string>& names,
+                 const std::vector<CropNote>& notes = {});
 // The size draw_text covers (the widest line; 0 x 0 for empty text).
 struct TextSize {
   int width = 0;
