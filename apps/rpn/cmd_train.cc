@@ -69,6 +69,8 @@ int cmd_train(const Context& ctx) {
              "image models: from epoch K+1 on, train the heads only, on the frozen encoder's "
              "features (docs/decisions.md T-13); 0: never",
              "0")
+      .value("frozen-lr",
+             "the learning rate of the frozen epochs (docs/decisions.md T-16); 0: --lr", "0")
       .value("sampler", "training order: auto (runs for image data, else iid), iid or runs",
              "auto")
       .value("cache-dir", "where large datasets are cached uncompressed (default "
@@ -104,6 +106,9 @@ int cmd_train(const Context& ctx) {
   auto stop = flags->get_int("stop-after", 0, 100000);
   auto data_mib = flags->get_int("data-memory-mib", 0, 1 << 20);
   auto freeze = flags->get_int("freeze-encoder-after", 0, 100000);
+  auto frozen_lr = flags->get_double("frozen-lr", 0.0, 10.0);
+  if (!frozen_lr.ok()) return report_error("train", frozen_lr.error());
+  opts.frozen_lr = *frozen_lr;
   for (const auto* r : {&epochs, &batch, &workers, &threads, &stop, &data_mib, &freeze}) {
     if (!r->ok()) return report_error("train", r->error());
   }

@@ -300,6 +300,8 @@ std::vector<Case> cases() {
        "rpn train: --freeze-encoder-after: a doorkey model has no image encoder to freeze"},
       {"encoder freeze negative", trd({"--freeze-encoder-after", "-1"}), 2,
        "rpn train: option '--freeze-encoder-after': -1 is outside [0, 100000]"},
+      {"frozen learning rate without a freeze", trd({"--frozen-lr", "0.0001"}), 2,
+       "rpn train: --frozen-lr: needs --freeze-encoder-after (there are no frozen epochs)"},
       {"unknown tie-break", oracle({"--tie-break", "bogus"}), 2,
        "rpn eval: --tie-break: 'bogus' is not one of auto, lowest, networkx, highest, progress"},
       // Checkpoints.

@@ -128,6 +128,57 @@ TEST(CropTable, SameLossesAndGradientsAsTheExpandedBatch) {
   }
 }
 
+// TF-6: the table of every crop row's embedding, read through a batch's crop_rows, gives the
+// encoder's output on the batch's crops; the rows name the batch's crops.
+TEST(CropTable, EmbeddingTableMatchesTheEncoder) {
+  const auto spec = image_spec();
+  auto set = image_set(spec);
+  ASSERT_TRUE(set.ok()) << set.error().message;
+  torch::manual_seed(5);
+  PlannerNet net(default_model_config(ModelKind::kRpn, "synthetic", "synthetic", spec.num_objects,
+                                      testing::synthetic_entities(spec), spec.predicates,
+                                      set->observation_shape()));
+  const data::StepStore& store = set->store();
+  int64_t calls = 0;
+  auto table = encode_all_crops(*net, store, 3, [&](int64_t done, int64_t total) {
+    ++calls;
+    EXPECT_EQ(total, store.num_crops());
+    EXPECT_LE(done, total);
+  });
+  ASSERT_TRUE(table.ok()) << table.error().message;
+  ASSERT_EQ(table->sizes(), (std::vector<int64_t>{store.num_crops(), 32}));
+  EXPECT_EQ(calls, (store.num_crops() + 2) / 3);
+  // Chunking does not matter.
+  auto whole = encode_all_crops(*net, store, 1 << 20);
+  ASSERT_TRUE(whole.ok());
+  EXPECT_TRUE(torch::allclose(*table, *whole, 1e-5, 1e-6));
+
+  const auto [plain, dedup] = two_forms(*set);
+  ASSERT_EQ(dedup.crop_rows.sizes(), (std::vector<int64_t>{dedup.crops.size(0)}));
+  std::vector<uint8_t> scratch;
+  for (int64_t u = 0; u < dedup.crops.size(0); ++u) {
+    auto px = store.crop(dedup.crop_rows[u].item<int64_t>(), &scratch);
+    ASSERT_TRUE(px.ok());
+    // Channel 0 of pixel (0, 0) and channel 2 of the last pixel.
+    EXPECT_FLOAT_EQ(dedup.crops[u][0][0][0].item<float>(), (*px)[0] / 255.0f) << u;
+    EXPECT_FLOAT_EQ(dedup.crops[u][2][23][23].item<float>(), (*px)[kCropBytes - 1] / 255.0f) << u;
+  }
+  torch::NoGradGuard no_grad;
+  Batch cached = dedup;
+  cached.crop_embeddings = table->index_select(0, dedup.crop_rows);
+  const Outputs a = net->forward(dedup), c = net->forward(cached);
+  for (const auto& [name, x, y] : {std::tuple{"preimage", a.preimage, c.preimage},
+                                   std::tuple{"reachable", a.reachable, c.reachable},
+                                   std::tuple{"satisfied", a.satisfied, c.satisfied},
+                                   std::tuple{"dependency", a.dependency, c.dependency}}) {
+    EXPECT_TRUE(torch::allclose(x, y, 1e-5, 1e-6)) << name;
+  }
+  // A table of the wrong length is refused.
+  Batch bad = dedup;
+  bad.crop_embeddings = cached.crop_embeddings.narrow(0, 0, cached.crop_embeddings.size(0) - 1);
+  EXPECT_THROW(net->forward(bad), InvariantError);
+}
+
 TEST(CropTable, EncodeChecksTheTable) {
   const auto spec = image_spec();
   torch::manual_seed(0);

@@ -272,6 +272,19 @@ TEST(Trainer, FreezeEncoderAfterKeepsTheEncoderAndResumesExactly) {
   ASSERT_TRUE(train_model(p, in).ok());
   EXPECT_TRUE(same(e3, weights(p.out / "epoch_3.pt")));
 
+  // TF-6: the frozen epochs read a table of the frozen encoder's embeddings; running the
+  // encoder on every batch instead gives the same weights up to float summation order.
+  auto q = options(dir / "no-table", 3);
+  q.batch_size = 8;
+  q.freeze_encoder_after = 1;
+  q.frozen_feature_table = false;
+  ASSERT_TRUE(train_model(q, in).ok());
+  const auto eq = weights(q.out / "epoch_3.pt");
+  for (const auto& [k, v] : e3) {
+    const double scale = std::max(v.abs().max().item<double>(), 1e-3);
+    EXPECT_LE((v - eq.at(k)).abs().max().item<double>(), 1e-4 * scale) << k;
+  }
+
   // Epoch 2 of `frozen` was trained frozen: resuming it unfrozen is refused.
   o.epochs = 4;
   o.resume = true;

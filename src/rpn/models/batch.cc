@@ -11,6 +11,7 @@
 #include "rpn/base/check.h"
 #include "rpn/base/hash.h"
 #include "rpn/base/rng.h"
+#include "rpn/models/modules.h"
 
 namespace rpn::models {
 
@@ -24,7 +25,43 @@ int64_t numel(const std::vector<int64_t>& shape) {
   return n;
 }
 
+// One crop (H x W x 3 bytes, row-major) as (3 x H x W) floats in [0, 1]; hw = H * W.
+void crop_to_chw(const uint8_t* in, int64_t hw, float* dst) {
+  for (int64_t px = 0; px < hw; ++px) {
+    for (int64_t ch = 0; ch < 3; ++ch) dst[ch * hw + px] = static_cast<float>(in[px * 3 + ch]) / 255.0f;
+  }
+}
+
 }  // namespace
+
+Result<torch::Tensor> encode_all_crops(PlannerNetImpl& net, const data::StepStore& store,
+                                       int64_t chunk,
+                                       const std::function<void(int64_t, int64_t)>& progress) {
+  if (!store.images()) return Error{"encode_all_crops: the dataset holds no image crops"};
+  RPN_CHECK(chunk >= 1, "encode_all_crops: chunk {} must be >= 1", chunk);
+  const auto& shape = store.info().observation_shape;  // (N x H x W x 3)
+  const int64_t hgt = shape[1], wid = shape[2], hw = hgt * wid;
+  const int64_t rows = store.num_crops();
+  torch::NoGradGuard no_grad;
+  torch::Tensor table;  // (R x D), allocated once D is known
+  torch::Tensor floats = torch::empty({std::min(chunk, std::max<int64_t>(rows, 1)), 3, hgt, wid});
+  std::vector<uint8_t> scratch;
+  for (int64_t r0 = 0; r0 < rows; r0 += chunk) {
+    const int64_t m = std::min(chunk, rows - r0);
+    float* dst = floats.data_ptr<float>();
+    for (int64_t k = 0; k < m; ++k) {
+      auto px = store.crop(r0 + k, &scratch);
+      if (!px.ok()) return px.error();
+      crop_to_chw(*px, hw, dst + k * 3 * hw);
+    }
+    torch::Tensor e = net.embed_crops(floats.narrow(0, 0, m));  // (m x D)
+    if (!table.defined()) table = torch::empty({rows, e.size(1)});
+    table.narrow(0, r0, m).copy_(e);
+    if (progress) progress(r0 + m, rows);
+  }
+  if (!table.defined()) table = torch::empty({0, 0});
+  return table;
+}
 
 Result<SampleSet> SampleSet::create(std::shared_ptr<const std::vector<data::Episode>> episodes,
                                     int num_entities, int num_predicates,
@@ -181,17 +218,16 @@ Result<Batch> SampleSet::try_make_batch(std::span<const int64_t> samples, uint64
       remap[k] = u;
     }
     for (int64_t k = 0; k < b * n; ++k) cidx[k] = remap[static_cast<size_t>(cidx[k])];
+    out.crop_rows = torch::full({distinct}, -1, i64);
+    int64_t* crow = out.crop_rows.data_ptr<int64_t>();
+    for (size_t k = 0; k < rows.size(); ++k) {
+      if (crow[remap[k]] < 0) crow[remap[k]] = rows[k];  // the first row showing it
+    }
     // (U x H x W x 3) bytes -> (U x 3 x H x W) in [0, 1].
     out.crops = torch::empty({distinct, 3, hgt, wid}, f32);
     float* cp = out.crops.data_ptr<float>();
     for (int64_t c = 0; c < distinct; ++c) {
-      const uint8_t* in = bytes.data() + static_cast<size_t>(c) * cs;
-      float* dst = cp + c * 3 * hw;
-      for (int64_t px = 0; px < hw; ++px) {
-        for (int64_t ch = 0; ch < 3; ++ch) {
-          dst[ch * hw + px] = static_cast<float>(in[px * 3 + ch]) / 255.0f;
-        }
-      }
+      crop_to_chw(bytes.data() + static_cast<size_t>(c) * cs, hw, cp + c * 3 * hw);
     }
     if (options_.image_states) {
       float* states = out.states.data_ptr<float>();

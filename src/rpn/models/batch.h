@@ -15,6 +15,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -37,6 +38,10 @@ struct Batch {
   // gradients of every use).
   torch::Tensor crops;             // (U x 3 x 24 x 24) in [0,1], U <= B*N distinct crops
   torch::Tensor crop_index;        // (B x N) int64 in [0, U)
+  torch::Tensor crop_rows;         // (U) int64: a store row (StepStore::crop) of each crop
+  // Optional (U x D): the image encoder's embeddings of `crops`, precomputed while the encoder
+  // is frozen (encode_all_crops, docs/decisions.md TF-6); PlannerNet then skips the encoder.
+  torch::Tensor crop_embeddings;
   torch::Tensor goal;              // (B x E x P x 3) one-hot of level l's goal
   torch::Tensor focus;             // (B x E x P x 3) one-hot of level l's goal outside focus Null
   torch::Tensor focus_classes;     // (B x E x P) int64 classes of `focus` (RP-only target)
@@ -56,6 +61,16 @@ struct Batch {
     return states.defined() ? states.size(0) : (crop_index.defined() ? crop_index.size(0) : 0);
   }
 };
+
+class PlannerNetImpl;  // rpn/models/modules.h
+
+// The image encoder's embeddings (R x D, float32, no autograd) of every crop row of an image
+// store, row r = store.crop(r), encoded in row order in chunks of `chunk` rows, so the table is
+// the same whoever asks and however batches are drawn. `progress(done, total)` is called after
+// each chunk. Errors: a non-image store, a failing cache-file read.
+Result<torch::Tensor> encode_all_crops(PlannerNetImpl& net, const data::StepStore& store,
+                                       int64_t chunk = 1024,
+                                       const std::function<void(int64_t, int64_t)>& progress = {});
 
 // Image batches: each distinct crop once (`crops` + `crop_index`); `states` only on request.
 struct SampleOptions {

@@ -282,21 +282,40 @@ Features PlannerNetImpl::encode_crops(const torch::Tensor& crops, const torch::T
   RPN_CHECK(crop_index.dim() == 2 && crop_index.size(1) == n &&
                 crop_index.scalar_type() == torch::kInt64,
             "encode: crop_index {} must be (B x N) int64 with N={}", dims(crop_index), n);
-  const int64_t b = crop_index.size(0), u = crops.size(0);
+  const int64_t u = crops.size(0);
   if (crop_index.numel() > 0) {
     const auto [lo, hi] = torch::aminmax(crop_index);
     RPN_CHECK(lo.item<int64_t>() >= 0 && hi.item<int64_t>() < u,
               "encode: crop_index values [{}, {}] outside [0, U={})", lo.item<int64_t>(),
               hi.item<int64_t>(), u);
   }
+  return gather_embeddings(embed_crops(crops), crop_index);
+}
+
+torch::Tensor PlannerNetImpl::embed_crops(const torch::Tensor& crops) {
+  RPN_CHECK(config_.observation_kind() == ObservationKind::kImages,
+            "embed_crops: needs an image model, not one on raw (N x D) states");
+  return encoder_->forward(crops);  // (U x out)
+}
+
+Features PlannerNetImpl::gather_embeddings(const torch::Tensor& embeddings,
+                                           const torch::Tensor& crop_index) {
+  const int64_t b = crop_index.size(0);
   Features f;
-  auto embeddings = encoder_->forward(crops);  // (U x out)
-  f.objects = embeddings.index_select(0, crop_index.reshape({-1})).view({b, n, -1});  // (B x N x out)
+  f.objects = embeddings.index_select(0, crop_index.reshape({-1}))
+                  .view({b, config_.num_objects, -1});                    // (B x N x out)
   f.entities = entity_features(f.objects, config_.num_entities);  // (B x E x F)
   return f;
 }
 
 Features PlannerNetImpl::encode(const Batch& batch) {
+  if (batch.crop_index.defined() && batch.crop_embeddings.defined()) {
+    RPN_CHECK(batch.crops.defined() && batch.crop_embeddings.dim() == 2 &&
+                  batch.crop_embeddings.size(0) == batch.crops.size(0),
+              "encode: crop_embeddings {} must be (U x D), one row per crop",
+              dims(batch.crop_embeddings));
+    return gather_embeddings(batch.crop_embeddings, batch.crop_index);
+  }
   if (batch.crop_index.defined()) return encode_crops(batch.crops, batch.crop_index);
   return encode(batch.states);
 }

@@ -179,7 +179,10 @@ class PlannerNetImpl : public torch::nn::Module {
   // int64 in [0, U). Equal to encode() on the expanded states; the gather's backward sums the
   // gradients of every use of a crop (docs/decisions.md TF-1).
   Features encode_crops(const torch::Tensor& crops, const torch::Tensor& crop_index);
-  // encode_crops() when the batch carries a crop table (crop_index defined), else encode().
+  // Image models only: the image encoder on crops (U x 3 x 24 x 24) -> (U x D).
+  torch::Tensor embed_crops(const torch::Tensor& crops);
+  // encode_crops() when the batch carries a crop table (crop_index defined), else encode(). A
+  // batch with crop_embeddings (U x D) uses them in place of the encoder's output on its crops.
   Features encode(const Batch& batch);
 
   // Heads; each checks its shapes. Calling a head the kind does not have is an invariant error.
@@ -208,6 +211,9 @@ class PlannerNetImpl : public torch::nn::Module {
   Outputs forward(const Batch& batch);
 
  private:
+  // Object n of sample b takes embeddings[crop_index[b][n]]: (U x D), (B x N) -> Features.
+  Features gather_embeddings(const torch::Tensor& embeddings, const torch::Tensor& crop_index);
+
   ModelConfig config_;
   ImageEncoder encoder_{nullptr};
   GoalHead preimage_{nullptr}, subgoal_{nullptr}, focus_{nullptr};

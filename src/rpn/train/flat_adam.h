@@ -40,6 +40,10 @@ class FlatAdam {
   // (docs/decisions.md T-13). Returns how many parameters matched.
   int set_frozen(const std::string& prefix, bool frozen);
 
+  // The learning rate of the following steps (> 0).
+  void set_lr(double lr) { options_.lr = lr; }
+  double lr() const { return options_.lr; }
+
   int64_t steps() const { return step_; }
   // Moments by parameter name (copies), and restoring them (errors name a missing or misshapen
   // parameter).

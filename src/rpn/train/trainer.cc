@@ -44,6 +44,12 @@ Status TrainOptions::validate() const {
     return Error{fmt::format("--freeze-encoder-after {}: must be in 0..100000",
                              freeze_encoder_after)};
   }
+  if (frozen_lr < 0 || !std::isfinite(frozen_lr)) {
+    return Error{fmt::format("--frozen-lr {}: must be positive (or 0: --lr)", frozen_lr)};
+  }
+  if (frozen_lr > 0 && freeze_encoder_after == 0) {
+    return Error{"--frozen-lr: needs --freeze-encoder-after (there are no frozen epochs)"};
+  }
   for (int h : hidden) {
     if (h <= 0) return Error{fmt::format("--hidden: width {} is not positive", h)};
   }
@@ -66,6 +72,7 @@ nlohmann::json TrainOptions::to_json() const {
   if (preimage_loss != PreimageLoss::kMasked) j["preimage_loss"] = preimage_loss_name(preimage_loss);
   if (dummy_dependency_rows) j["dummy_dependency_rows"] = true;
   if (freeze_encoder_after > 0) j["freeze_encoder_after"] = freeze_encoder_after;
+  if (frozen_lr > 0) j["frozen_lr"] = frozen_lr;
   return j;
 }
 
@@ -299,6 +306,13 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
           "--resume: {} froze its encoder after epoch {}, not {}, in the epochs it holds",
           dir.string(), old_freeze, options.freeze_encoder_after)};
     }
+    // Likewise the frozen epochs' learning rate (T-16): fixed once a frozen epoch is done.
+    const double old_frozen_lr = t.value("frozen_lr", 0.0);
+    if (old_took_effect && old_frozen_lr != options.frozen_lr) {
+      return Error{fmt::format(
+          "--resume: {} trained its frozen epochs with --frozen-lr {}, not {}", dir.string(),
+          old_frozen_lr, options.frozen_lr)};
+    }
     if (!loaded->optimizer.has_value()) {
       return Error{fmt::format("--resume: epoch_{}.pt has no optimizer state", start_epoch)};
     }
@@ -347,6 +361,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
   std::vector<int64_t> val_order(static_cast<size_t>(val_set->size()));
   for (size_t i = 0; i < val_order.size(); ++i) val_order[i] = static_cast<int64_t>(i);
 
+  torch::Tensor feature_table;  // (R x D) the frozen encoder's embeddings of every crop row
   int ran = 0;
   for (int epoch = start_epoch + 1; epoch <= options.epochs; ++epoch) {
     if (options.stop_after > 0 && ran >= options.stop_after) break;
@@ -364,8 +379,25 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
         if (p.key().rfind("encoder.", 0) == 0) p.value().set_requires_grad(!frozen);
       }
       optimizer.set_frozen("encoder.", frozen);
+      optimizer.set_lr(frozen && options.frozen_lr > 0 ? options.frozen_lr : options.lr);
       const Stopwatch wall;
       const double cpu0 = process_cpu_seconds();
+      if (frozen && options.frozen_feature_table && train_set->store().images() &&
+          !feature_table.defined()) {
+        const int64_t rows = train_set->store().num_crops();
+        Progress progress(fmt::format("{}{}encoding {} crops for the frozen epochs", options.label,
+                                      options.label.empty() ? "" : " ", rows),
+                          rows, options.quiet);
+        int64_t shown = 0;
+        auto table = models::encode_all_crops(*net, train_set->store(), 1024,
+                                              [&](int64_t done, int64_t) {
+                                                progress.advance(done - shown);
+                                                shown = done;
+                                              });
+        if (!table.ok()) return table.error();
+        progress.finish();
+        feature_table = std::move(*table);
+      }
       models::BatchLoader loader(*train_set, std::move(order), options.batch_size,
                                  derive_seed(options.seed, "train", static_cast<uint64_t>(epoch)),
                                  options.workers);
@@ -374,6 +406,9 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
                         loader.num_batches(),
                         options.quiet);
       while (auto batch = loader.next()) {
+        if (frozen && feature_table.defined()) {
+          batch->crop_embeddings = feature_table.index_select(0, batch->crop_rows);  // (U x D)
+        }
         auto out = net->forward(*batch);
         auto losses = compute_losses(out, *batch, options.preimage_loss);
         optimizer.zero_grad();

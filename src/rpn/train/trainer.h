@@ -73,6 +73,14 @@ struct TrainOptions {
   // > 0: from epoch K + 1 on, the image encoder is frozen (no gradient, no Adam update) and only
   // the heads train, on fixed features (docs/decisions.md T-13). 0: never. Image models only.
   int freeze_encoder_after = 0;
+  // > 0: the Adam learning rate of the frozen epochs (T-16); 0: `lr` throughout. Needs
+  // freeze_encoder_after > 0. In the train config when set.
+  double frozen_lr = 0;
+  // Frozen epochs read the encoder's embeddings from a table computed once per call over every
+  // crop of the training set (models::encode_all_crops, TF-6) instead of running the encoder on
+  // each batch. Off: the encoder runs per batch (the same numbers up to float summation order;
+  // for tests). Not recorded in the train config.
+  bool frozen_feature_table = true;
 
   // One line naming the bad field.
   Status validate() const;
