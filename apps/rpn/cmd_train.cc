@@ -107,13 +107,12 @@ int cmd_train(const Context& ctx) {
   auto data_mib = flags->get_int("data-memory-mib", 0, 1 << 20);
   auto freeze = flags->get_int("freeze-encoder-after", 0, 100000);
   auto frozen_lr = flags->get_double("frozen-lr", 0.0, 10.0);
-  if (!frozen_lr.ok()) return report_error("train", frozen_lr.error());
-  opts.frozen_lr = *frozen_lr;
   for (const auto* r : {&epochs, &batch, &workers, &threads, &stop, &data_mib, &freeze}) {
     if (!r->ok()) return report_error("train", r->error());
   }
   if (!seed.ok()) return report_error("train", seed.error());
   if (!lr.ok()) return report_error("train", lr.error());
+  if (!frozen_lr.ok()) return report_error("train", frozen_lr.error());
   opts.epochs = static_cast<int>(*epochs);
   opts.seed = *seed;
   opts.batch_size = static_cast<int>(*batch);
@@ -122,6 +121,7 @@ int cmd_train(const Context& ctx) {
   opts.threads = static_cast<int>(*threads);
   opts.stop_after = static_cast<int>(*stop);
   opts.freeze_encoder_after = static_cast<int>(*freeze);
+  opts.frozen_lr = *frozen_lr;
   opts.resume = flags->has("resume");
   opts.force = flags->has("force");
   opts.quiet = flags->has("quiet");

@@ -38,9 +38,6 @@ Image contact_sheet(const envs::Observation& obs, const symbolic::Domain& d,
 std::vector<viz::CropNote> plan_crop_notes(const symbolic::Domain& d,
                                            const planning::PlanResult& plan) {
   std::vector<viz::CropNote> notes(static_cast<size_t>(d.num_objects()));
-  auto first_object = [&](symbolic::EntityId e) {
-    return static_cast<size_t>(d.entity_objects(e).front());
-  };
   if (!plan.trace.empty()) {
     const planning::Serialization& s = plan.trace.front().serialization;
     for (size_t k = 0; k < s.atoms.size() && k < s.p_satisfied.size(); ++k) {
@@ -49,7 +46,7 @@ std::vector<viz::CropNote> plan_crop_notes(const symbolic::Domain& d,
       std::string line = (a.value ? "" : "!") + d.predicate(a.predicate).name;
       if (objects.size() == 2) line += " " + d.object(objects[1]).name;
       line += fmt::format(" {:.2f}", s.p_satisfied[k]);
-      notes[first_object(a.entity)].lines.push_back(std::move(line));
+      notes[static_cast<size_t>(objects.front())].lines.push_back(std::move(line));
     }
   }
   if (plan.status == planning::PlanStatus::kSubgoal && !plan.trace.empty()) {
@@ -110,9 +107,7 @@ Image labelled_frame(const envs::Env& env, const std::string& text) {
   constexpr int kStrip = 12;
   Image out = viz::filled(img.width, img.height + kStrip, viz::kWhite);
   viz::blit(out, img, 0, kStrip);
-  std::string t = text;
-  while (!t.empty() && viz::text_size(t).width > img.width - 4) t.pop_back();
-  viz::draw_text(out, 2, 2, t, viz::kBlack);
+  viz::draw_text(out, 2, 2, viz::fit_text(text, img.width - 4), viz::kBlack);
   return out;
 }
 

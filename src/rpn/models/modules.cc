@@ -274,21 +274,11 @@ Features PlannerNetImpl::encode(const torch::Tensor& states) {
 }
 
 Features PlannerNetImpl::encode_crops(const torch::Tensor& crops, const torch::Tensor& crop_index) {
-  const int n = config_.num_objects;
   RPN_CHECK(config_.observation_kind() == ObservationKind::kImages,
             "encode: a crop table needs an image model, not one on raw (N x D) states");
   RPN_CHECK(crops.dim() == 4 && crops.size(1) == 3 && crops.size(2) == 24 && crops.size(3) == 24,
             "encode: crops {} must be (U x 3 x 24 x 24)", dims(crops));
-  RPN_CHECK(crop_index.dim() == 2 && crop_index.size(1) == n &&
-                crop_index.scalar_type() == torch::kInt64,
-            "encode: crop_index {} must be (B x N) int64 with N={}", dims(crop_index), n);
-  const int64_t u = crops.size(0);
-  if (crop_index.numel() > 0) {
-    const auto [lo, hi] = torch::aminmax(crop_index);
-    RPN_CHECK(lo.item<int64_t>() >= 0 && hi.item<int64_t>() < u,
-              "encode: crop_index values [{}, {}] outside [0, U={})", lo.item<int64_t>(),
-              hi.item<int64_t>(), u);
-  }
+  check_crop_index(crop_index, crops.size(0));  // before the encoder runs
   return gather_embeddings(embed_crops(crops), crop_index);
 }
 
@@ -296,6 +286,19 @@ torch::Tensor PlannerNetImpl::embed_crops(const torch::Tensor& crops) {
   RPN_CHECK(config_.observation_kind() == ObservationKind::kImages,
             "embed_crops: needs an image model, not one on raw (N x D) states");
   return encoder_->forward(crops);  // (U x out)
+}
+
+void PlannerNetImpl::check_crop_index(const torch::Tensor& crop_index, int64_t u) const {
+  const int n = config_.num_objects;
+  RPN_CHECK(crop_index.dim() == 2 && crop_index.size(1) == n &&
+                crop_index.scalar_type() == torch::kInt64,
+            "encode: crop_index {} must be (B x N) int64 with N={}", dims(crop_index), n);
+  if (crop_index.numel() > 0) {
+    const auto [lo, hi] = torch::aminmax(crop_index);
+    RPN_CHECK(lo.item<int64_t>() >= 0 && hi.item<int64_t>() < u,
+              "encode: crop_index values [{}, {}] outside [0, U={})", lo.item<int64_t>(),
+              hi.item<int64_t>(), u);
+  }
 }
 
 Features PlannerNetImpl::gather_embeddings(const torch::Tensor& embeddings,
@@ -314,6 +317,7 @@ Features PlannerNetImpl::encode(const Batch& batch) {
                   batch.crop_embeddings.size(0) == batch.crops.size(0),
               "encode: crop_embeddings {} must be (U x D), one row per crop",
               dims(batch.crop_embeddings));
+    check_crop_index(batch.crop_index, batch.crop_embeddings.size(0));
     return gather_embeddings(batch.crop_embeddings, batch.crop_index);
   }
   if (batch.crop_index.defined()) return encode_crops(batch.crops, batch.crop_index);

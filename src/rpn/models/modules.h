@@ -211,6 +211,8 @@ class PlannerNetImpl : public torch::nn::Module {
   Outputs forward(const Batch& batch);
 
  private:
+  // crop_index must be (B x N) int64 with values in [0, u) (an invariant error otherwise).
+  void check_crop_index(const torch::Tensor& crop_index, int64_t u) const;
   // Object n of sample b takes embeddings[crop_index[b][n]]: (U x D), (B x N) -> Features.
   Features gather_embeddings(const torch::Tensor& embeddings, const torch::Tensor& crop_index);
 

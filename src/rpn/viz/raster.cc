@@ -234,6 +234,11 @@ TextSize text_size(std::string_view text, int scale) {
   return {width, ((lines - 1) * kLineAdvance + kGlyphHeight) * scale};
 }
 
+std::string fit_text(std::string text, int width, int scale) {
+  while (!text.empty() && text_size(text, scale).width > width) text.pop_back();
+  return text;
+}
+
 Image crop_sheet(const uint8_t* data, int n, int h, int w, const std::vector<std::string>& names,
                  const std::vector<CropNote>& notes) {
   size_t note_lines = 0;
@@ -261,9 +266,8 @@ Image crop_sheet(const uint8_t* data, int n, int h, int w, const std::vector<std
         }
       }
       int y = kName + big.height + 2;
-      for (std::string line : note.lines) {
-        while (!line.empty() && text_size(line).width > big.width - 1) line.pop_back();
-        draw_text(cell, 1, y, line, kBlack);
+      for (const std::string& line : note.lines) {
+        draw_text(cell, 1, y, fit_text(line, big.width - 1), kBlack);
         y += kLineAdvance;
       }
     }

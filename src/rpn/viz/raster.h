@@ -70,6 +70,8 @@ struct TextSize {
   int height = 0;
 };
 TextSize text_size(std::string_view text, int scale = 1);
+// `text` cut at the end to the longest prefix draw_text covers in at most `width` pixels.
+std::string fit_text(std::string text, int width, int scale = 1);
 // Column bitmaps of one glyph: bit r of column c (0..4) is row r (0 = top).
 const uint8_t* glyph_columns(char c);
 
