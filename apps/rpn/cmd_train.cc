@@ -79,6 +79,10 @@ int cmd_train(const Context& ctx) {
                                 "the on-disk cache", "256")
       .value("stop-after", "stop after this many epochs in this call (then --resume)", "0")
       .toggle("resume", "continue the run in --out from its last checkpoint")
+      .value("resume-from",
+             "continue from epoch N's checkpoint instead (implies --resume): the later epochs "
+             "are discarded and retrained, e.g. after changing --frozen-lr; 0: the last",
+             "0")
       .toggle("force", "replace an existing run directory")
       .toggle("quiet", "no progress bar");
   int exit_code = kExitOk;
@@ -106,8 +110,10 @@ int cmd_train(const Context& ctx) {
   auto stop = flags->get_int("stop-after", 0, 100000);
   auto data_mib = flags->get_int("data-memory-mib", 0, 1 << 20);
   auto freeze = flags->get_int("freeze-encoder-after", 0, 100000);
+  auto resume_from = flags->get_int("resume-from", 0, 100000);
   auto frozen_lr = flags->get_double("frozen-lr", 0.0, 10.0);
-  for (const auto* r : {&epochs, &batch, &workers, &threads, &stop, &data_mib, &freeze}) {
+  for (const auto* r : {&epochs, &batch, &workers, &threads, &stop, &data_mib, &freeze,
+                        &resume_from}) {
     if (!r->ok()) return report_error("train", r->error());
   }
   if (!seed.ok()) return report_error("train", seed.error());
@@ -122,7 +128,8 @@ int cmd_train(const Context& ctx) {
   opts.stop_after = static_cast<int>(*stop);
   opts.freeze_encoder_after = static_cast<int>(*freeze);
   opts.frozen_lr = *frozen_lr;
-  opts.resume = flags->has("resume");
+  opts.resume_from = static_cast<int>(*resume_from);
+  opts.resume = flags->has("resume") || opts.resume_from > 0;
   opts.force = flags->has("force");
   opts.quiet = flags->has("quiet");
   if (flags->has("hidden")) {

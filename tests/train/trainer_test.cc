@@ -301,5 +301,53 @@ TEST(Trainer, FreezeEncoderAfterKeepsTheEncoderAndResumesExactly) {
   EXPECT_NE(gr.error().message.find("no image encoder to freeze"), std::string::npos);
 }
 
+// resume_from rewinds a run: changing --frozen-lr after frozen epochs were trained, resumed from
+// the last joint epoch, gives the weights, metrics and best.pt of a run trained so from the
+// start; the later checkpoints are gone, and a bad epoch is refused.
+TEST(Trainer, ResumeFromRewindsToAnEarlierEpoch) {
+  rpn::testing::TempDir dir;
+  const TrainInputs in = inputs(/*images=*/true);
+  auto fresh = options(dir / "fresh", 3);
+  fresh.batch_size = 8;
+  fresh.freeze_encoder_after = 1;
+  fresh.frozen_lr = 1e-4;
+  ASSERT_TRUE(train_model(fresh, in).ok());
+
+  auto o = options(dir / "rewound", 4);
+  o.batch_size = 8;
+  o.freeze_encoder_after = 1;  // frozen epochs 2-4 at --lr
+  ASSERT_TRUE(train_model(o, in).ok());
+  o.epochs = 3;
+  o.frozen_lr = 1e-4;
+  o.resume = true;
+  auto refused = train_model(o, in);  // from epoch 4: its frozen epochs used another rate
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("--frozen-lr"), std::string::npos);
+  o.resume_from = 7;
+  auto missing = train_model(o, in);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message.rfind("--resume-from 7: no epoch_7.pt in", 0), 0u)
+      << missing.error().message;
+  o.resume_from = 1;
+  auto r = train_model(o, in);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->epochs_done, 3);
+  EXPECT_TRUE(same(weights(fresh.out / "epoch_3.pt"), weights(o.out / "epoch_3.pt")));
+  EXPECT_TRUE(same(weights(fresh.out / "best.pt"), weights(o.out / "best.pt")));
+  EXPECT_FALSE(std::filesystem::exists(o.out / "epoch_4.pt"));
+  auto a = models::load_checkpoint(fresh.out / "best.pt"), b = models::load_checkpoint(o.out / "best.pt");
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->meta.epoch, b->meta.epoch);
+  std::ifstream metrics(o.out / "metrics.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(metrics, line);) lines += !line.empty();
+  EXPECT_EQ(lines, 3);
+
+  auto bad = options(dir / "bad", 2);
+  bad.resume_from = 1;
+  ASSERT_FALSE(bad.validate().ok());
+  EXPECT_EQ(bad.validate().error().message, "--resume-from: needs --resume");
+}
+
 }  // namespace
 }  // namespace rpn::train

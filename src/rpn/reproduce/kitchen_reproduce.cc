@@ -22,14 +22,15 @@ json KitchenScale::to_json() const {
   j["sweep_trials"] = sweep.trials;
   j["sweep_seeds"] = sweep.seeds;
   if (freeze_encoder_after > 0) j["freeze_encoder_after"] = freeze_encoder_after;
+  if (frozen_lr > 0) j["frozen_lr"] = frozen_lr;
   return j;
 }
 
 // Sizes and the reasons for them: docs/decisions.md R-10.
 Result<KitchenScale> kitchen_scale(const std::string& name) {
-  if (name == "full") return KitchenScale{{"full", 10800, 1080, 3, 100, 5}, {100, 2}, 2};
-  if (name == "quick") return KitchenScale{{"quick", 300, 60, 4, 10, 2}, {5, 1}, 2};
-  if (name == "tiny") return KitchenScale{{"tiny", 4, 2, 2, 1, 1}, {1, 1}, 1};
+  if (name == "full") return KitchenScale{{"full", 10800, 1080, 6, 100, 5}, {100, 2}, 2, 1e-4};
+  if (name == "quick") return KitchenScale{{"quick", 300, 60, 4, 10, 2}, {5, 1}, 2, 1e-4};
+  if (name == "tiny") return KitchenScale{{"tiny", 4, 2, 2, 1, 1}, {1, 1}, 1, 1e-4};
   return Error{fmt::format("--scale: '{}' is not one of full, quick, tiny", name)};
 }
 
@@ -68,6 +69,7 @@ class KitchenPipeline {
         o_(options),
         sweep_(kitchen.sweep),
         freeze_encoder_after_(kitchen.freeze_encoder_after),
+        frozen_lr_(kitchen.frozen_lr),
         paper_(std::move(paper)),
         cache_({options.out, options.force, options.command_line, options.log}) {}
 
@@ -86,6 +88,7 @@ class KitchenPipeline {
   const ReproduceOptions& o_;
   SweepScale sweep_;
   int freeze_encoder_after_ = 0;
+  double frozen_lr_ = 0;
   PaperKitchen paper_;
   StageCache cache_;
   TrainData train_data_;
@@ -147,6 +150,7 @@ Status KitchenPipeline::train_stages() {
   for (const std::string p : {"rpn", "rp-only", "ss-only", "e2e"}) {
     stages.push_back(TrainStage::of("kitchen", p, data_info_));
     stages.back().freeze_encoder_after = freeze_encoder_after_;
+    stages.back().frozen_lr = frozen_lr_;
   }
   auto r = run_train_stages(cache_, o_, train_data_, stages);
   if (!r.ok()) return r.error();
@@ -187,7 +191,7 @@ Status KitchenPipeline::eval_task(const std::string& task, const std::string& pl
 
 Result<Tables> KitchenPipeline::tables() const {
   KitchenTableInputs in;
-  in.scale = {o_.scale, sweep_, freeze_encoder_after_};
+  in.scale = {o_.scale, sweep_, freeze_encoder_after_, frozen_lr_};
   in.paper = paper_;
   in.evals = evals_;
   in.data = data_info_;
@@ -250,6 +254,11 @@ Result<ReproduceResult> reproduce_kitchen(const envs::TaskRegistry& registry,
   if (kitchen.freeze_encoder_after < 0) {
     return Error{fmt::format("kitchen scale: the encoder freeze epoch {} is negative",
                              kitchen.freeze_encoder_after)};
+  }
+  if (kitchen.frozen_lr < 0 || (kitchen.frozen_lr > 0 && kitchen.freeze_encoder_after == 0)) {
+    return Error{fmt::format("kitchen scale: frozen learning rate {} needs a freeze epoch and "
+                             "must not be negative",
+                             kitchen.frozen_lr)};
   }
   auto paper = load_paper_kitchen(o.paper);
   if (!paper.ok()) return paper.error();

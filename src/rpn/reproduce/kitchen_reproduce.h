@@ -38,7 +38,10 @@ struct KitchenScale {
   // Every model's image encoder is frozen after this many epochs, the heads train on to
   // scale.epochs (docs/decisions.md T-13); 0: never.
   int freeze_encoder_after = 0;
-  nlohmann::json to_json() const;  // scale.to_json() plus sweep_trials, sweep_seeds[, freeze]
+  // > 0: the Adam learning rate of those frozen epochs (T-16); 0: the joint epochs' rate.
+  double frozen_lr = 0;
+  // scale.to_json() plus sweep_trials, sweep_seeds[, freeze_encoder_after, frozen_lr]
+  nlohmann::json to_json() const;
 };
 
 // "full", "quick" or "tiny" (docs/cli.md "rpn reproduce kitchen" states the sizes and why);

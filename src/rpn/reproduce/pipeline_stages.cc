@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -113,19 +114,36 @@ Result<train::TrainInputs> TrainData::inputs(const fs::path& out, const json& tr
 
 namespace {
 
-// Whether `now` asks for more epochs of the run `before` recorded and nothing else changed
-// epoch e's order depends only on e (T-2), so the finished epochs are the first epochs of
-// the longer run and resuming them gives its weights.
-bool extends_epochs(const json& before, const json& now) {
+// How many finished epochs of the run `before` recorded are also the first epochs of the run
+// `now` asks for; 0: none, retrain. Epoch e's order and draws depend only on (seed, e)
+// (T-2) and nothing depends on the total, so a run asking only for more epochs reuses them all.
+// The freeze epoch and the frozen epochs' learning rate (T-13, T-16) only act on the epochs
+// after the freeze: changing them keeps the epochs before both freezes.
+int reusable_epochs(const json& before, const json& now) {
   if (!before.is_object() || !now.is_object() || !before.contains("epochs") ||
-      !before["epochs"].is_number_integer() ||
-      before["epochs"].get<int>() >= now.value("epochs", 0)) {
-    return false;
+      !before["epochs"].is_number_integer() || !now.contains("epochs") ||
+      !now["epochs"].is_number_integer()) {
+    return 0;
   }
   json a = before, b = now;
-  a.erase("epochs");
-  b.erase("epochs");
-  return a == b;
+  for (const char* key : {"epochs", "freeze_encoder_after", "frozen_lr"}) {
+    a.erase(key);
+    b.erase(key);
+  }
+  if (a != b) return 0;
+  int kept = before["epochs"].get<int>();
+  // Epochs up to a freeze epoch (absent: never) are joint epochs in both runs.
+  const int never = std::numeric_limits<int>::max();
+  auto freeze = [&](const json& j) {
+    const int f = j.value("freeze_encoder_after", 0);
+    return f > 0 ? f : never;
+  };
+  const int fa = freeze(before), fb = freeze(now);
+  if (fa != fb || before.value("frozen_lr", 0.0) != now.value("frozen_lr", 0.0)) {
+    kept = std::min(kept, std::min(fa, fb));
+  }
+  // Fewer epochs than finished retrains (best.pt is picked over the epochs a run holds).
+  return kept < now["epochs"].get<int>() ? std::max(kept, 0) : 0;
 }
 
 json train_report_json(const train::TrainReport& r) {
@@ -151,6 +169,7 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
   t.preimage_loss = s.preimage_loss;
   t.dummy_dependency_rows = s.dummy_dependency_rows;
   t.freeze_encoder_after = s.freeze_encoder_after;
+  t.frozen_lr = s.frozen_lr;
   t.workers = s.batch_workers >= 0 ? s.batch_workers : (o.workers > 1 ? o.workers - 1 : 0);
   t.threads = s.threads;
   t.quiet = o.quiet;
@@ -175,19 +194,26 @@ Result<json> run_train_stage(StageCache& cache, const ReproduceOptions& o, Train
     // with fewer epochs; anything else in `dir` is replaced. The marker lives beside
     // `dir`, so replacing `dir` keeps it.
     const bool interrupted = cache.can_resume(dir, config);
-    const bool extending = !interrupted && !cache.options().force && fs::is_directory(dir) &&
-                           before && extends_epochs(*before, config);
+    const int reuse = !interrupted && !cache.options().force && fs::is_directory(dir) && before
+                          ? reusable_epochs(*before, config)
+                          : 0;
+    const bool extending = reuse > 0;
     const bool resumable = interrupted || extending;
+    const int finished = extending ? (*before)["epochs"].get<int>() : 0;
     RPN_RETURN_IF_ERROR(cache.mark_pending(dir, config));
     Result<train::TrainReport> report = Error{""};
     if (resumable) {
       t.resume = true;
+      t.resume_from = reuse < finished ? reuse : 0;  // 0: the last epoch
       report = train::train_model(t, *in);
+      t.resume_from = 0;
       if (report.ok()) {
-        cache.log(extending ? fmt::format("        {}: extended the finished {}-epoch run in {} "
-                                          "to {} epochs",
-                                          s.name, (*before)["epochs"].get<int>(),
-                                          cache.rel(dir), t.epochs)
+        const std::string how =
+            reuse < finished ? fmt::format("epochs 1-{} of the finished {}-epoch run", reuse,
+                                           finished)
+                             : fmt::format("the finished {}-epoch run", finished);
+        cache.log(extending ? fmt::format("        {}: extended {} in {} to {} epochs", s.name,
+                                          how, cache.rel(dir), t.epochs)
                             : fmt::format("        {}: resumed the interrupted run in {}",
                                           s.name, cache.rel(dir)));
       } else {

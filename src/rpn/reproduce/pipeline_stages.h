@@ -83,6 +83,7 @@ struct TrainStage {
   bool dummy_dependency_rows = false;
   // > 0: the image encoder is frozen from epoch K + 1 on (docs/decisions.md T-13).
   int freeze_encoder_after = 0;
+  double frozen_lr = 0;  // > 0: the frozen epochs' learning rate (T-16)
 
   // "train <domain> <kind>" into runs/<domain>-<kind>, on the data stages "<domain>-train" and
   // "<domain>-val" of `data` (stage infos by key).

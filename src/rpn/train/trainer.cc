@@ -40,6 +40,10 @@ Status TrainOptions::validate() const {
     return Error{fmt::format("--threads {}: must be in 1..64", threads)};
   if (stop_after < 0) return Error{"--stop-after: must be >= 0"};
   if (resume && force) return Error{"--resume and --force exclude each other"};
+  if (resume_from < 0 || resume_from > 100000) {
+    return Error{fmt::format("--resume-from {}: must be in 1..100000", resume_from)};
+  }
+  if (resume_from > 0 && !resume) return Error{"--resume-from: needs --resume"};
   if (freeze_encoder_after < 0 || freeze_encoder_after > 100000) {
     return Error{fmt::format("--freeze-encoder-after {}: must be in 0..100000",
                              freeze_encoder_after)};
@@ -147,6 +151,36 @@ Result<std::vector<EpochLog>> read_metrics(const fs::path& path, int last_epoch)
     }
   }
   return logs;
+}
+
+// Rewinds the run in `dir` to epoch `kept.meta.epoch` (its loaded checkpoint): removes the later
+// epoch_<n>.pt, cuts metrics.jsonl after it and rewrites best.pt from the best epoch up to it
+// (kept.meta.extra["best_epoch"]). Every step leaves a resumable directory.
+Status discard_epochs_after(const fs::path& dir, models::LoadedModel& kept) {
+  const int last = kept.meta.epoch;
+  const int best = kept.meta.extra.value("best_epoch", 0);
+  if (best < 1 || best > last) {
+    return Error{fmt::format("--resume-from {}: epoch_{}.pt names no best epoch up to it", last,
+                             last)};
+  }
+  // best.pt first: while later epochs remain, a rerun still resumes correctly from them.
+  if (best == last) {
+    RPN_RETURN_IF_ERROR(models::save_checkpoint(dir / "best.pt", kept.meta, kept.net));
+  } else {
+    auto b = models::load_checkpoint(dir / fmt::format("epoch_{}.pt", best));
+    if (!b.ok()) return Error{fmt::format("--resume-from {}: {}", last, b.error().message)};
+    RPN_RETURN_IF_ERROR(models::save_checkpoint(dir / "best.pt", b->meta, b->net));
+  }
+  auto logs = read_metrics(dir / "metrics.jsonl", last);
+  if (!logs.ok()) return logs.error();
+  RPN_RETURN_IF_ERROR(write_file_atomic(dir / "metrics.jsonl", metrics_text(*logs)));
+  for (int e = last_epoch_checkpoint(dir); e > last; e = last_epoch_checkpoint(dir)) {
+    std::error_code ec;
+    fs::remove(dir / fmt::format("epoch_{}.pt", e), ec);
+    if (ec) return Error{fmt::format("--resume-from {}: cannot remove epoch_{}.pt: {}", last, e,
+                                     ec.message())};
+  }
+  return ok_status();
 }
 
 struct PassResult {
@@ -266,10 +300,16 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
   const bool exists = fs::exists(dir, ec) && !fs::is_empty(dir, ec);
   int start_epoch = 0;
   std::optional<models::LoadedModel> resumed;
+  int last_epoch = 0;
   if (exists && options.resume) {
-    start_epoch = last_epoch_checkpoint(dir);
-    if (start_epoch == 0) {
+    last_epoch = last_epoch_checkpoint(dir);
+    if (last_epoch == 0) {
       return Error{fmt::format("--resume: no epoch_<n>.pt checkpoint in {}", dir.string())};
+    }
+    start_epoch = options.resume_from > 0 ? options.resume_from : last_epoch;
+    if (!fs::exists(dir / fmt::format("epoch_{}.pt", start_epoch))) {
+      return Error{fmt::format("--resume-from {}: no epoch_{}.pt in {}", start_epoch,
+                               start_epoch, dir.string())};
     }
     auto loaded = models::load_checkpoint(dir / fmt::format("epoch_{}.pt", start_epoch));
     if (!loaded.ok()) return loaded.error();
@@ -317,6 +357,7 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
       return Error{fmt::format("--resume: epoch_{}.pt has no optimizer state", start_epoch)};
     }
     resumed = std::move(*loaded);
+    if (start_epoch < last_epoch) RPN_RETURN_IF_ERROR(discard_epochs_after(dir, *resumed));
   } else if (exists && !options.force) {
     return Error{fmt::format(
         "--out {}: the run directory exists (use --force to replace it or --resume to continue)",

@@ -56,6 +56,10 @@ struct TrainOptions {
   int workers = 1;              // batch-building threads (0 = build on the training thread)
   int threads = 1;              // torch intra-op threads
   bool resume = false;          // continue the run in `out` from its last checkpoint
+  // With resume, > 0: continue from epoch_<n>.pt instead of the last one; the run's later
+  // epochs are discarded first (their checkpoints and metrics lines; best.pt is restored from
+  // the best epoch up to n). For a change that only affects later epochs (T-16, R-15).
+  int resume_from = 0;
   bool force = false;           // replace an existing run in `out`
   int stop_after = 0;           // > 0: stop after this many epochs in this call (tests, resume)
   std::vector<int> hidden;      // override the default hidden widths (empty = default)
