@@ -230,8 +230,13 @@ Result<ReproduceResult> KitchenPipeline::run() {
   // Example episodes for the report.
   std::vector<EpisodeStage> examples;
   for (const auto& [task, planner] : kExampleEpisodes) {
-    examples.push_back({task, planner, model_info_.at(fmt::format("kitchen-{}", planner)),
-                        shards_.at(fmt::format("{} {}", task, planner))});
+    EpisodeStage e;
+    e.task = task;
+    e.planner = planner;
+    e.model = model_info_.at(fmt::format("kitchen-{}", planner));
+    e.evals = shards_.at(fmt::format("{} {}", task, planner));
+    e.tie_break = planning::default_tie_break("kitchen");  // as the evaluations (T-15)
+    examples.push_back(std::move(e));
   }
   auto episodes = run_episode_stages(cache_, registry_, o_, examples);
   if (!episodes.ok()) return episodes.error();

@@ -459,7 +459,8 @@ Result<json> run_episode_stage(StageCache& cache, const envs::TaskRegistry& regi
   const fs::path dir = o.out / "episodes" / name;
   const fs::path index = dir / "index.json";
   const std::vector<EpisodePick> picks = pick_episodes(s.evals);
-  const planning::PlanOptions plan = eval_plan_options();
+  planning::PlanOptions plan = eval_plan_options();
+  plan.serialize.tie_break = s.tie_break;
   json jpicks = json::array();
   std::vector<fs::path> outputs = {index};
   for (const auto& p : picks) {
@@ -479,6 +480,9 @@ Result<json> run_episode_stage(StageCache& cache, const envs::TaskRegistry& regi
                  {"max_frames", s.max_frames},
                  {"serialization", "paper"},
                  {"max_depth", plan.max_depth}};
+  if (s.tie_break != planning::TieBreak::kLowest) {
+    config["tie_break"] = planning::tie_break_name(s.tie_break);
+  }
   auto info = cache.run(
       {fmt::format("episodes {} {}", s.task, s.planner), index, outputs, config, {}},
       [&]() -> Result<json> {
@@ -507,10 +511,16 @@ Result<json> run_episode_stage(StageCache& cache, const envs::TaskRegistry& regi
             return Error{fmt::format("seed {} trial {}: {}", p.seed, p.trial, rec.error().message)};
           }
           const eval::EpisodeResult& ep = rec->result;
+          const std::string outcome(eval::outcome_key(ep.outcome));
+          if (outcome != p.expected) {  // e.g. a motion plan cut by its wall-time cap (K-16)
+            cache.log(fmt::format("        episodes {} {}: seed {} trial {} replayed to {}, the "
+                                  "evaluation recorded {}",
+                                  s.task, s.planner, p.seed, p.trial, outcome, p.expected));
+          }
           list.push_back({{"seed", p.seed},
                           {"trial", p.trial},
                           {"expected", p.expected},
-                          {"outcome", std::string(eval::outcome_key(ep.outcome))},
+                          {"outcome", outcome},
                           {"detail", ep.detail},
                           {"planner_calls", ep.planner_calls},
                           {"macros", ep.macros},

@@ -151,6 +151,8 @@ struct EpisodeStage {
   nlohmann::json model;               // train stage info; null for the oracle
   std::vector<nlohmann::json> evals;  // its results JSONs (run_eval_stage), seed order
   int max_frames = 150;               // per episode (eval::RecordOptions::max_frames)
+  // The evaluations' tie-break (EvalStage::tie_break): a replay must plan as they did.
+  planning::TieBreak tie_break = planning::TieBreak::kLowest;
 };
 
 // "episodes <task> <planner>": every pick replayed with eval::record_episode into
