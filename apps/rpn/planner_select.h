@@ -35,6 +35,9 @@ inline void add_planner_flags(FlagParser& p) {
              "T-14) or progress (finish what was started first, T-15)",
              "auto")
       .value("max-depth", "regression depth M", "10")
+      .toggle("nonempty-focus",
+              "RP-only: decode an all-Null focus as the goal atom most likely in focus "
+              "(docs/decisions.md A-7; default: the reference's argmax)")
       .toggle("plain-torch",
               "run the networks through libtorch instead of the plain-C++ "
               "evaluator (slower; for checking)");
@@ -57,6 +60,7 @@ struct PlannerChoice {
   std::string tie_break = "auto";              // auto, lowest, networkx, highest, progress
   int max_depth = 10;                          // M, in [1, 1000]
   bool plain_torch = false;                    // libtorch instead of the plain-C++ evaluator
+  bool nonempty_focus = false;                 // RP-only focus decoding
 };
 
 // `probe` is an env of the task (its domain and observation shape check the checkpoint).
@@ -111,8 +115,11 @@ inline Result<PlannerSelection> select_planner(const PlannerChoice& choice,
   sel.model["path"] = path.string();
   sel.model["sha256"] = *sha;
   auto shared = loaded->model;
-  sel.factory = [shared, options]() {
-    return planning::learned::make_learned_planner(shared, options);
+  planning::learned::DecodeOptions decode;
+  decode.nonempty_focus = choice.nonempty_focus;
+  if (decode.nonempty_focus) sel.model["nonempty_focus"] = true;
+  sel.factory = [shared, options, decode]() {
+    return planning::learned::make_learned_planner(shared, options, decode);
   };
   return sel;
 #else
@@ -134,6 +141,7 @@ inline Result<PlannerSelection> select_planner(const Flags& flags, const envs::E
   if (!depth.ok()) return depth.error();
   choice.max_depth = static_cast<int>(*depth);
   choice.plain_torch = flags.has("plain-torch");
+  choice.nonempty_focus = flags.has("nonempty-focus");
   return select_planner(choice, probe);
 }
 

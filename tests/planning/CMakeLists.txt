@@ -1,7 +1,7 @@
 rpn_add_test(planning_tests SOURCES serialize_test.cc planner_test.cc ground_truth_oracle_test.cc
   DEPS rpn_planning)
 if(RPN_WITH_TORCH)
-  rpn_add_test(planning_learned_tests SOURCES learned_test.cc
+  rpn_add_test(planning_learned_tests SOURCES learned_test.cc focus_decode_test.cc
     DEPS rpn_planning_learned rpn_models rpn_envs_grid rpn_eval)
 endif()
 if(RPN_WITH_BULLET)

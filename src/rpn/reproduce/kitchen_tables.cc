@@ -132,12 +132,21 @@ std::vector<std::string> kitchen_notes(const KitchenTableInputs& in) {
       in.paper.trials, in.paper.seeds, s.trials * s.seeds, s.trials, s.seeds));
   notes.push_back(
       "Evaluation: fresh expert-solvable scenes, motion planning on (no teleport), at most 10 x I "
-      "planner calls, the paper's serialization, M = 10. Success and subgoal completion (the "
-      "fraction of goal atoms holding at the end) are % of episodes, mean ± s.e. over the seeds.");
-  notes.push_back(
+      "planner calls, the paper's serialization with the kitchen's `progress` tie-break "
+      "(docs/decisions.md T-15), M = 10. Success and subgoal completion (the fraction of goal "
+      "atoms holding at the end) are % of episodes, mean ± s.e. over the seeds.");
+  std::string freeze;
+  if (in.scale.freeze_encoder_after > 0) {
+    freeze = fmt::format("; the image encoder frozen after epoch {} (T-13)",
+                         in.scale.freeze_encoder_after);
+    if (in.scale.frozen_lr > 0) freeze += fmt::format(", the frozen epochs at {:g} (T-16)",
+                                                      in.scale.frozen_lr);
+  }
+  notes.push_back(fmt::format(
       "Models: the four kinds with the CNN image encoder, trained on kitchen-i3-d2; best.pt = "
       "the epoch with the lowest loss on the validation set (same tasks, another seed). Adam "
-      "1e-3, batch 128.");
+      "1e-3, batch 128{}.",
+      freeze));
   notes.push_back(
       "Oracle: the same regression planner over the ground-truth subgoal oracle (the paper has "
       "no such row).");

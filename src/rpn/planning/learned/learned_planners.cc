@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "rpn/base/check.h"
 #include "rpn/models/checkpoint.h"
@@ -115,10 +117,44 @@ std::vector<uint8_t> argmax_classes(const std::vector<float>& logits) {
   return c;
 }
 
+}  // namespace
+
+std::vector<uint8_t> decode_focus(std::span<const float> logits, std::span<const uint8_t> goal,
+                                  DecodeOptions decode) {
+  RPN_CHECK(logits.size() == 3 * goal.size(), "decode_focus: {} logits for {} cells",
+            logits.size(), goal.size());
+  std::vector<uint8_t> c(goal.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    const float* l = &logits[3 * i];
+    uint8_t best = 0;
+    if (l[1] > l[best]) best = 1;
+    if (l[2] > l[best]) best = 2;
+    c[i] = best;
+  }
+  if (!decode.nonempty_focus || std::any_of(c.begin(), c.end(), [](uint8_t k) { return k != 2; }))
+    return c;
+  size_t best = c.size();
+  float best_margin = -std::numeric_limits<float>::infinity();
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (goal[i] == 2) continue;
+    const float* l = &logits[3 * i];
+    const float margin = std::max(l[0], l[1]) - l[2];
+    if (margin > best_margin) best_margin = margin, best = i;
+  }
+  if (best < c.size()) c[best] = logits[3 * best + 1] > logits[3 * best] ? 1 : 0;
+  return c;
+}
+
+namespace {
+
 class LearnedOracle final : public SubgoalOracle {
  public:
-  LearnedOracle(symbolic::DomainPtr domain, std::unique_ptr<Net> net, bool has_focus)
-      : domain_(std::move(domain)), net_(std::move(net)), has_focus_(has_focus) {}
+  LearnedOracle(symbolic::DomainPtr domain, std::unique_ptr<Net> net, bool has_focus,
+                bool nonempty_focus = false)
+      : domain_(std::move(domain)),
+        net_(std::move(net)),
+        has_focus_(has_focus),
+        nonempty_focus_(nonempty_focus) {}
   const symbolic::Domain& domain() const override { return *domain_; }
   void observe(const envs::Env& env) override {
     auto st = net_->set_state(env.observe());
@@ -151,8 +187,10 @@ class LearnedOracle final : public SubgoalOracle {
   }
   bool has_focus_head() const override { return has_focus_; }
   symbolic::Goal predict_focus(const symbolic::Goal& goal) override {
-    net_->focus(goal.to_classes(*domain_), logits_);
-    return symbolic::Goal::from_classes(*domain_, argmax_classes(logits_));
+    const std::vector<uint8_t> in = goal.to_classes(*domain_);
+    net_->focus(in, logits_);
+    return symbolic::Goal::from_classes(*domain_,
+                                        decode_focus(logits_, in, {.nonempty_focus = nonempty_focus_}));
   }
   Net& net() { return *net_; }
 
@@ -160,6 +198,7 @@ class LearnedOracle final : public SubgoalOracle {
   symbolic::DomainPtr domain_;
   std::unique_ptr<Net> net_;
   bool has_focus_;
+  bool nonempty_focus_;
   std::vector<float> logits_;
   std::array<float, 2> reach_{};
 };
@@ -272,7 +311,7 @@ Result<std::unique_ptr<SubgoalOracle>> make_learned_oracle(
 }
 
 Result<std::unique_ptr<Planner>> make_learned_planner(std::shared_ptr<const PlannerModel> model,
-                                                      PlanOptions options) {
+                                                      PlanOptions options, DecodeOptions decode) {
   RPN_RETURN_IF_ERROR(options.validate());
   auto net = make_net(*model);
   if (!net.ok()) return net.error();
@@ -285,7 +324,9 @@ Result<std::unique_ptr<Planner>> make_learned_planner(std::shared_ptr<const Plan
       c.options = options;
       c.use_focus_head = rp;
       auto p = RegressionPlanner::create(
-          std::make_unique<LearnedOracle>(model->domain, std::move(*net), rp), std::move(c));
+          std::make_unique<LearnedOracle>(model->domain, std::move(*net), rp,
+                                          rp && decode.nonempty_focus),
+          std::move(c));
       if (!p.ok()) return p.error();
       return std::unique_ptr<Planner>(std::move(*p));
     }

@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <span>
+#include <vector>
 #include <string>
 
 #include "rpn/base/result.h"
@@ -49,9 +51,25 @@ struct LoadedPlannerModel {
 Result<LoadedPlannerModel> load_planner_model(const std::filesystem::path& path,
                                               const envs::Env& env, bool plain_torch = false);
 
+// How the learned heads' outputs are read, beyond PlanOptions.
+struct DecodeOptions {
+  // RP-only: a focus head whose per-cell argmax is all Null (an empty focus, which the
+  // reference passes on as is, E-11) gives instead the goal atom most likely in focus, with its
+  // more likely class (docs/decisions.md A-7). Off: the reference's decoding.
+  bool nonempty_focus = false;
+};
+
+// The focus classes (E x P; 0 False, 1 True, 2 Null) of focus-head logits (E x P x 3): the
+// per-cell argmax, first index on ties; with decode.nonempty_focus an all-Null argmax becomes the
+// non-Null cell of `goal` (E x P classes) with the highest max(l0, l1) - l2, in its likelier
+// class (all Null still when the goal is empty).
+std::vector<uint8_t> decode_focus(std::span<const float> logits, std::span<const uint8_t> goal,
+                                  DecodeOptions decode);
+
 // A new planner (own scratch / own Predictor) on a loaded model.
 Result<std::unique_ptr<Planner>> make_learned_planner(std::shared_ptr<const PlannerModel> model,
-                                                      PlanOptions options = {});
+                                                      PlanOptions options = {},
+                                                      DecodeOptions decode = {});
 
 // The learned SubgoalOracle of an RPN or RP-only model (for tests and tools).
 Result<std::unique_ptr<SubgoalOracle>> make_learned_oracle(
