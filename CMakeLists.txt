@@ -16,7 +16,6 @@ option(RPN_WITH_PYTHON "Build the Python module (python/, pybind11) into build/p
 option(RPN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RPN_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(RPN_BUILD_TESTS "Build the tests" ON)
-option(RPN_BUILD_BENCH "Build the benchmarks" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(rpn_dependencies)  # every find_package lives there
@@ -26,7 +25,7 @@ if(RPN_BUILD_TESTS)
   enable_testing()
 endif()
 
-# Modules, in dependency order (see docs and ARCHITECTURE.md).
+# Modules, in dependency order (docs/ARCHITECTURE.md).
 add_subdirectory(src/rpn/base)
 add_subdirectory(src/rpn/graph)
 add_subdirectory(src/rpn/symbolic)
@@ -53,9 +52,6 @@ if(RPN_WITH_PYTHON)
 endif()
 if(RPN_BUILD_TESTS)
   add_subdirectory(tests)
-endif()
-if(RPN_BUILD_BENCH)
-  add_subdirectory(bench)
 endif()
 if(RPN_FUZZ)
   add_subdirectory(fuzz)

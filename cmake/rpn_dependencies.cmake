@@ -10,9 +10,6 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 if(RPN_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
-if(RPN_BUILD_BENCH)
-  find_package(benchmark REQUIRED)
-endif()
 
 if(RPN_WITH_TORCH)
   # Debian's libtorch-dev ships TorchConfig.cmake.
