@@ -68,7 +68,7 @@ int cmd_plan(const Context& ctx) {
     }
   }
   o.print = [](const std::string& text) { std::fputs(text.c_str(), stdout); };
-  // The instance is the same draw as `rpn eval` trial T of seed S (expert-solvable, G3).
+  // The instance is the same draw as `rpn eval` trial T of seed S (expert-solvable, D-4).
   auto rec = eval::record_episode(env, **inner, o);
   if (!rec.ok()) return report_error("plan", rec.error(), kExitFailure);
   return kExitOk;

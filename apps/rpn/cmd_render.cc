@@ -1,6 +1,6 @@
 // rpn render: draw one instance of a task (from its seed) as ASCII on stdout and, with --out, as
 // a PNG. Works for any registered task through the Env seam (render_text / render_image); the
-// grid part prints the goal, the expert's steps and the ASCII map of grid.md 5.4.
+// grid part prints the goal, the expert's steps and the ASCII map (docs/decisions.md G-11).
 
 #include <fmt/format.h>
 
@@ -66,7 +66,7 @@ int cmd_render(const Context& ctx) {
     return report_error("render", Error{"--episode needs --out"});
   }
   // --episode shows the instance it animates: the first expert-solvable one from --seed (the draw
-  // rpn generate makes, K5), which is the seed's own unless that one is unsolvable.
+  // rpn generate makes, D-4), which is the seed's own unless that one is unsolvable.
   uint64_t instance_seed = static_cast<uint64_t>(*seed);
   int redrawn = 0;
   if (flags->has("episode")) {

@@ -1,5 +1,6 @@
-// Labels recorded on the real grid envs: the grid.md 8.2 worked example (D=2, grey unlocked then
-// blue locked, 28 actions + done) and label statistics over generated demonstrations (grid.md 12).
+// Labels recorded on the real grid envs: the reference tracer's worked example (D=2, grey unlocked
+// then blue locked, 28 actions + done) and label statistics over generated demonstrations
+// (docs/decisions.md D-8).
 
 #include <gtest/gtest.h>
 
@@ -129,7 +130,7 @@ TEST(GridLabels, WorkedExampleGreyThenBlue) {
   EXPECT_EQ(steps[28].action, env->done_action());
 }
 
-// Level structure per RoomGoal task on real episodes (grid.md 8.1 traces):
+// Level structure per RoomGoal task on real episodes (D-15 traces):
 //   k-d   [O], [{O,!L}], [H(key)]  -> key steps L=3, door steps L=2, done L=1
 //   d-g   [On], [O(door)]          -> door steps L=2, tile steps L=1, no dependency rows at all
 //   k-d-g [On], [{O,!L}], [H(key)] -> key L=3, door L=2, tile L=1
@@ -182,7 +183,7 @@ LabelStats stats_for(const std::string& task, int demos) {
     ++s.demos;
     s.rejected += ep->rejected;
     s.actions += static_cast<int64_t>(ep->steps.size()) - 1;
-    // Trainable steps only: the done record is dropped (learning.md 3.3).
+    // Trainable steps only: the done record is dropped (D-9).
     for (size_t k = 0; k + 1 < ep->steps.size(); ++k) {
       const StepLabels& l = ep->steps[k].labels;
       ++s.trainable;
@@ -196,9 +197,9 @@ LabelStats stats_for(const std::string& task, int demos) {
   return s;
 }
 
-// grid.md 12 measured 56/24/20 % levels and ~18 % positive satisfied rows over 10 reference
+// The reference code measured 56/24/20 % levels and ~18 % positive satisfied rows over 10 reference
 // episodes (a handful of tasks, whose frozen lock draws dominate). With each target door locked
-// with p 1/2 (G1, G6), L=1 (unlocked door), L=3 (key) and L=2 (locked door) steps are each about
+// with p 1/2 (G-1, D-17), L=1 (unlocked door), L=3 (key) and L=2 (locked door) steps are each about
 // a third: measured here 36 / 33 / 31 % and 14.6 % positives (docs/decisions.md D-8).
 TEST(GridLabels, DoorKeyStatistics) {
   const LabelStats s = stats_for("doorkey-d2", 400);
@@ -209,21 +210,21 @@ TEST(GridLabels, DoorKeyStatistics) {
   EXPECT_NEAR(s.by_levels[3] / n, 0.32, 0.08);
   EXPECT_EQ(s.by_levels[4], 0);
   EXPECT_NEAR(static_cast<double>(s.sat_pos) / s.sat_rows, 0.15, 0.05);
-  EXPECT_NEAR(static_cast<double>(s.actions) / s.demos, 25.4, 1.5);  // grid.md 12: ~25.4
+  EXPECT_NEAR(static_cast<double>(s.actions) / s.demos, 25.4, 1.5);  // reference: ~25.4 (D-8)
   EXPECT_LT(s.rejected, 10);                                         // ~0.5 % unsolvable
 }
 
-// RoomGoal: no positive satisfied label outside the dropped done records (grid.md 8.3, 12).
+// RoomGoal: no positive satisfied label outside the dropped done records (D-8).
 TEST(GridLabels, RoomGoalStatistics) {
   const LabelStats s = stats_for("roomgoal-train", 300);
   ASSERT_EQ(s.demos, 300);
   EXPECT_EQ(s.sat_pos, 0);
   EXPECT_GT(s.sat_rows, 0);
   const double n = static_cast<double>(s.trainable);
-  EXPECT_GT(s.by_levels[2] / n, 0.45);  // grid.md 12: 17 / 66 / 17 %; measured 15 / 59 / 26 %
+  EXPECT_GT(s.by_levels[2] / n, 0.45);  // reference (D-8): 17 / 66 / 17 %; measured 15 / 59 / 26 %
   EXPECT_NEAR(static_cast<double>(s.actions) / s.demos, 13.9, 1.5);  // (15.3 + 12.5) / 2
   const double rejection = static_cast<double>(s.rejected) / (s.demos + s.rejected);
-  EXPECT_GT(rejection, 0.12);  // grid.md 12: 17-24 % of RoomGoal instances are unsolvable
+  EXPECT_GT(rejection, 0.12);  // reference (G-12): 17-24 % of RoomGoal instances are unsolvable
   EXPECT_LT(rejection, 0.30);
 }
 

@@ -1,4 +1,4 @@
-// serialize_trace (learning.md 3.4, grid.md 8.2) and the expert recorder on the toy env.
+// serialize_trace (docs/decisions.md D-16) and the expert recorder on the toy env.
 
 #include "rpn/data/labels.h"
 
@@ -18,7 +18,7 @@ constexpr int P = 5;
 constexpr int kSatW = 3 + 2 * P;  // 13
 constexpr int kDepW = 4 + 4 * P;  // 24
 
-// The grid.md 8.1 D=2 example: grey unlocked then blue locked.
+// A D=2 example of the reference tracer (D-15): grey unlocked then blue locked.
 std::vector<symbolic::ExtendedTrace> grey_blue_traces(const symbolic::Domain& d) {
   const std::vector<std::vector<Atom>> steps = {atoms(d, "Open(door_grey)"),
                                                 atoms(d, "Holding(key_blue)"),
@@ -134,7 +134,7 @@ TEST(SerializeTrace, NoDummyDependencyRow) {
   EXPECT_EQ(rows(l.satisfied, kSatW), 1);
 }
 
-// The kitchen.md 5.4 worked example's first extended trace, on the 18-object kitchen: shapes
+// K-22's worked example: its first extended trace, on the 18-object kitchen: shapes
 // goal (4 x 342 x 5), satisfied (14 x 13), dependency (64 x 24).
 TEST(SerializeTrace, KitchenFirstTraceShapes) {
   symbolic::DomainSpec s;

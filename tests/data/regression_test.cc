@@ -1,4 +1,4 @@
-// parse_plan against every worked example of learning.md 3.5 and grid.md 8.1. Traces are compared
+// parse_plan against the worked examples of the reference tracer (D-15, K-22). Traces are compared
 // through format_trace, whose groups are in canonical atom order (docs/decisions.md D-1), so the
 // expected strings below list each group's atoms by (entity, predicate) index: for a door,
 // !Locked (predicate 0) comes before Open (predicate 1).
@@ -24,7 +24,7 @@ std::vector<std::string> traces_text(const Domain& d, const std::vector<std::vec
 }
 
 TEST(ParsePlan, DoorKeyRedLockedBlueUnlocked) {
-  // learning.md 3.5: steps [hold key_r], [open_r, unlocked_r], [open_b], final [open_r, open_b].
+  // D-15's example: steps [hold key_r], [open_r, unlocked_r], [open_b], final [open_r, open_b].
   auto d = rpn::data::testing::doorkey_domain();
   const std::vector<std::vector<Atom>> steps = {
       atoms(*d, "Holding(key_red)"), atoms(*d, "Open(door_red) & !Locked(door_red)"),
@@ -53,7 +53,7 @@ TEST(ParsePlan, DoorKeyRedLockedBlueUnlocked) {
 }
 
 TEST(ParsePlan, DoorKeyGreyUnlockedThenBlueLocked) {
-  // grid.md 8.1 reference run: task colours [grey, blue], grey unlocked, blue locked.
+  // A reference tracer run: task colours [grey, blue], grey unlocked, blue locked.
   auto d = rpn::data::testing::doorkey_domain();
   const std::vector<std::vector<Atom>> steps = {atoms(*d, "Open(door_grey)"),
                                                 atoms(*d, "Holding(key_blue)"),
@@ -128,7 +128,7 @@ TEST(ParsePlan, RoomGoalKeyDoorGoal) {
   EXPECT_EQ(t[2], "L0 [On(floor_red)] f=0");
 }
 
-// The kitchen steps of learning.md 3.5 for x (and optionally a second ingredient y).
+// The kitchen steps of K-22 for x (and optionally a second ingredient y).
 std::vector<std::vector<Atom>> kitchen_steps(const Domain& d, bool with_y) {
   std::vector<std::vector<Atom>> s = {
       atoms(d, "On(x, sink)"),                                // s0

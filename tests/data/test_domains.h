@@ -1,7 +1,8 @@
 #pragma once
-// Domains written inline for the data-module tests: the DoorKey entity layout of grid.md 6.1
+// Domains written inline for the data-module tests: the DoorKey entity layout of G-14 / G-16
 // (12 objects, P = [Locked, Open, On, Holding, Missing]) and a one-kitchen-counter domain with the
-// kitchen predicates (binary On, E = N + N*N) for the trace examples of learning.md 3.5.
+// kitchen predicates (binary On, E = N + N*N) for the trace examples of D-15 and K-22
+// (docs/decisions.md).
 
 #include <string>
 

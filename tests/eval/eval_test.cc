@@ -90,7 +90,7 @@ TEST(EpisodeTest, TwoUnrelatedAtomsAreBadGoal) {
 }
 
 TEST(EpisodeTest, PredictedMissingAtomIsBadGoal) {
-  // G5: a predicted Missing atom never crashes; the controller rejects it.
+  // G-7: a predicted Missing atom never crashes; the controller rejects it.
   auto r =
       run("doorkey-d2", 4, [](const envs::Env& env) { return subgoal(env, "Missing(key_red)"); });
   EXPECT_EQ(r.outcome, Outcome::kBadGoal);
@@ -107,7 +107,7 @@ TEST(EpisodeTest, TileBehindAClosedDoorIsControllerFailure) {
 }
 
 TEST(EpisodeTest, ToggleOfALockedDoorWithoutKeyRunsOutOfSteps) {
-  // k-d's target door is always locked: Open(door) without the key is a silent no-op (grid.md 7.3),
+  // k-d's target door is always locked: Open(door) without the key is a silent no-op (G-17),
   // so the episode runs out of planner calls.
   auto r = run(
       "roomgoal-kd", 6,
@@ -176,7 +176,7 @@ TEST(EvaluateTest, DeterministicAcrossRunsAndWorkers) {
   EXPECT_EQ(a.success_rate.mean, b.success_rate.mean);
   EXPECT_EQ(a.primitive_actions.mean, b.primitive_actions.mean);
   EXPECT_EQ(a.expert_rejections, b.expert_rejections);
-  // RoomGoal rejects a good fraction of layouts (grid.md 12: about 17 %).
+  // RoomGoal rejects a good fraction of layouts (about 20 %, docs/decisions.md G-12).
   EXPECT_GT(a.expert_rejections, 0);
   // Another first seed gives other instances.
   EvalOptions o;

@@ -234,7 +234,7 @@ TEST(GraphProperty, OrderOnRandomGraphsDetectsCycles) {
   EXPECT_LT(cycles, kGraphs * 9 / 10);
 }
 
-// serialize_blocks against learning.md 6's equivalent algorithm: components of the mutual graph
+// serialize_blocks against an equivalent algorithm (GR-2..GR-5): components of the mutual graph
 // must be complete, and the component graph must be acyclic; then every block follows its
 // dependencies and ready blocks go by smallest member.
 TEST(GraphProperty, SerializeMatchesTheComponentAlgorithm) {

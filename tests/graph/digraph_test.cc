@@ -1,6 +1,6 @@
-// Worked examples for the graph routines of subgoal serialization (learning.md L1, sections 5.3
-// and 6): edges, maximal mutual cliques, the block graph, the dependencies-first order with its
-// tie-break, and serialize_blocks.
+// Worked examples for the graph routines of subgoal serialization (docs/decisions.md
+// E-1, GR-1..GR-5): edges, maximal mutual cliques, the block graph, the dependencies-first order
+// with its tie-break, and serialize_blocks.
 
 #include "rpn/graph/digraph.h"
 
@@ -91,7 +91,7 @@ TEST(BlockGraph, EdgesBetweenBlocksOnly) {
 }
 
 TEST(BlockGraph, OverlapGivesATwoCycle) {
-  // learning.md 6: cliques sharing node b give both Ci -> Cj and Cj -> Ci.
+  // GR-5: cliques sharing node b give both Ci -> Cj and Cj -> Ci.
   const DiGraph g = make(3, {{0, 1}, {1, 0}, {1, 2}, {2, 1}});
   const DiGraph h = block_graph(g, maximal_mutual_cliques(g));
   EXPECT_TRUE(h.has_mutual_edge(0, 1));
@@ -139,7 +139,7 @@ TEST(Topo, WrongNumberOfKeysIsAnInvariantError) {
 }
 
 TEST(Serialize, KZeroIsEmpty) {
-  // learning.md 6: a K = 0 goal serializes to nothing (the planner reports All Sat).
+  // GR-4: a K = 0 goal serializes to nothing (the planner reports All Sat).
   const BlockSerialization s = serialize_blocks(DiGraph(0));
   EXPECT_EQ(s.status, SerializeStatus::kEmpty);
   EXPECT_TRUE(s.blocks.empty());
@@ -153,7 +153,7 @@ TEST(Serialize, SingleAtom) {
 }
 
 TEST(Serialize, OverlappingCliquesAreACycle) {
-  // learning.md 6: overlapping maximal cliques always fail.
+  // GR-4: overlapping maximal cliques always fail.
   const BlockSerialization s = serialize_blocks(make(3, {{0, 1}, {1, 0}, {1, 2}, {2, 1}}));
   EXPECT_EQ(s.status, SerializeStatus::kCycle);
   EXPECT_TRUE(s.overlapping_cliques);
@@ -169,7 +169,7 @@ TEST(Serialize, OneWayCycleOfBlocks) {
 }
 
 TEST(Serialize, DoorKeyLockedDoor) {
-  // grid.md 4.1, a locked door: atoms in (entity, predicate) order
+  // G-15, a locked door: atoms in (entity, predicate) order
   //   0 = !Locked(door_blue), 1 = Open(door_blue), 2 = Holding(key_blue).
   // Open and !Locked depend on each other (one block), and both on Holding(key_blue).
   const DiGraph g = make(3, {{0, 1}, {1, 0}, {0, 2}, {1, 2}});

@@ -1,4 +1,4 @@
-// Batching (learning.md 3.7, grid.md 8.3): the DoorKey D=2 worked example of learning.md 3.5
+// Batching (docs/decisions.md T-2, D-16): the DoorKey D=2 worked example of D-15
 // (trace T1: levels [[open_r],[open_b]] f0; [[open_r, !locked_r]] f0; [[hold key_r]] f0) turned
 // into samples, done-step exclusion, dependency masking, image layout, and worker-count
 // independence.

@@ -1,4 +1,4 @@
-// Shape tests for every module and head of learning.md 2.1-2.3, with the spec's concrete sizes
+// Shape tests for every module and head of docs/decisions.md T-9, with the concrete sizes
 // (DoorKey N=12, n_in=69; RoomGoal N=18, n_in=101; kitchen N=18, E=342, F=64).
 
 #include "rpn/models/modules.h"

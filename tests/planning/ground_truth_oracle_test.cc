@@ -1,5 +1,5 @@
-// The ground-truth oracle on the DoorKey D=2 and RoomGoal k-d-g problems of learning.md 3.5 /
-// grid.md 4, with symbolic states written by hand: the planner's subgoal at every stage of the
+// The ground-truth oracle on the DoorKey D=2 and RoomGoal k-d-g problems of docs/decisions.md
+// D-15 and G-15, with symbolic states written by hand: the planner's subgoal at every stage of the
 // episode is the expert's next leaf.
 
 #include "rpn/planning/ground_truth_oracle.h"

@@ -1,4 +1,4 @@
-// Regression planning (learning.md 5.2) on a hand-made oracle: every exit of the loop.
+// Regression planning (docs/decisions.md E-17) on a hand-made oracle: every exit of the loop.
 
 #include "rpn/planning/planner.h"
 
@@ -40,7 +40,7 @@ TEST_F(PlannerTest, ReachableFocusIsTheSubgoal) {
 }
 
 TEST_F(PlannerTest, LockedDoorRegressesTwice) {
-  // The DoorKey chain of learning.md 3.5: Open(d) -> {Open(d), !Locked(d)} -> Holding(key).
+  // The DoorKey chain of D-15's example: Open(d) -> {Open(d), !Locked(d)} -> Holding(key).
   o_->set_mutual("Open(door_red)", "!Locked(door_red)");
   o_->set_rule("Open(door_red)", "Open(door_red) & !Locked(door_red)", 0.1f);
   o_->set_rule("Open(door_red) & !Locked(door_red)", "Holding(key_red)", 0.2f);

@@ -1,4 +1,4 @@
-// Subgoal serialization worked examples (learning.md L1, sections 5.3 and 6).
+// Subgoal serialization worked examples (docs/decisions.md E-1, E-3, GR-1..GR-5).
 
 #include "rpn/planning/serialize.h"
 
@@ -206,8 +206,7 @@ TEST_F(SerializeTest, CycleIsAllSatWithCauseCycle) {
 
 TEST_F(SerializeTest, OverlappingCliquesAreACycle) {
   // red <-> green and green <-> blue but not red <-> blue: maximal cliques {red, green} and
-  // {green, blue} overlap in green, which always makes a 2-cycle in the block graph (learning.md
-  // 6).
+  // {green, blue} overlap in green, which always makes a 2-cycle in the block graph (GR-4).
   o_.set_mutual("Open(door_red)", "Open(door_green)");
   o_.set_mutual("Open(door_green)", "Open(door_blue)");
   auto s = serialize_subgoals(o_, g("Open(door_red) & Open(door_green) & Open(door_blue)"), paper_);
@@ -221,7 +220,7 @@ TEST_F(SerializeTest, OverlappingCliquesAreACycle) {
 }
 
 TEST_F(SerializeTest, ThresholdIsStrict) {
-  // p = 0.5 exactly is "not satisfied" (argmax ties go to class 0, learning.md 7.8).
+  // p = 0.5 exactly is "not satisfied" (argmax ties go to class 0, E-4).
   SerializeOptions o = paper_;
   o.satisfied_threshold = 0.9f;  // the scripted oracle answers 0.9 for satisfied atoms
   o_.set_sat("Open(door_red)");

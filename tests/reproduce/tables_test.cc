@@ -22,7 +22,7 @@ TEST(PaperGrid, LoadsTheRepositoryFile) {
   ASSERT_EQ(g->columns.size(), grid_columns().size());
   for (size_t c = 0; c < g->columns.size(); ++c) EXPECT_EQ(g->columns[c], grid_columns()[c].key);
   for (const auto& p : learned_planners()) ASSERT_TRUE(g->success.count(p)) << p;
-  // grid.md 10: RPN 99.1 / 91.9 / 64.3 / 98.7 / 99.9 / 98.8.
+  // RPN 99.1 / 91.9 / 64.3 / 98.7 / 99.9 / 98.8.
   EXPECT_DOUBLE_EQ(g->success["rpn"][2], 64.3);
   EXPECT_DOUBLE_EQ(g->success["e2e"][5], 3.2);
   ASSERT_EQ(g->breakdown_columns.size(), 7u);

@@ -19,7 +19,7 @@ TEST(Domain, UnaryDomainHasOneEntityPerObject) {
 TEST(Domain, BinaryPredicateAddsAllOrderedPairsIMajor) {
   auto d = testing::kitchen_like_domain();
   EXPECT_EQ(d->num_entities(), 3 + 9);
-  // (i, j) at N + i*N + j, self pairs included (learning.md 1.2).
+  // (i, j) at N + i*N + j, self pairs included (S4).
   EXPECT_EQ(d->pair_entity(0, 1), 3 + 0 * 3 + 1);
   EXPECT_EQ(d->pair_entity(2, 2), 3 + 2 * 3 + 2);
   EXPECT_EQ(d->entity_name(d->pair_entity(0, 1)), "tomato, pot");

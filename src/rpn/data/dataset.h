@@ -9,7 +9,7 @@
 //   satisfied    rows [satisfied_offset[i], satisfied_offset[i + 1])
 //   dependency   rows [dependency_offset[i], dependency_offset[i + 1])
 // The last step of every episode is the end-of-sequence `done` record; trainable_steps() leaves
-// it out (learning.md 3.3).
+// it out (docs/decisions.md D-9).
 
 #include <cstdint>
 #include <filesystem>
@@ -98,8 +98,8 @@ struct Dataset {
   // Episodes (num_episodes()).
   std::vector<int64_t> episode_offset{0};  // (num_episodes + 1) first step of each episode
   std::vector<uint64_t> episode_seed;      // accepted instance seed
-  std::vector<int32_t> episode_index;      // demonstration index (G6)
-  std::vector<int32_t> episode_rejected;   // unsolvable instances drawn before it (G3)
+  std::vector<int32_t> episode_index;      // demonstration index (D-17)
+  std::vector<int32_t> episode_rejected;   // unsolvable instances drawn before it (D-4)
   std::vector<int64_t> goal_offset{0};     // (num_episodes + 1) rows into goal_atoms
   std::vector<int32_t> goal_atoms;         // (G x 3): entity, predicate, value
 

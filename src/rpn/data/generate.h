@@ -1,8 +1,8 @@
 #pragma once
 // Dataset generation (`rpn generate`): expert demonstrations of a task written to one HDF5 file.
 //
-// Demonstration i (0-based) has base seed derive_seed(seed, "demo", i) (G6) and is the first
-// expert-solvable instance among attempt_seed(base, 0), attempt_seed(base, 1), ... (G3). Work is
+// Demonstration i (0-based) has base seed derive_seed(seed, "demo", i) (D-4) and is the first
+// expert-solvable instance among attempt_seed(base, 0), attempt_seed(base, 1), ... (D-4). Work is
 // split into fixed shards of `shard_size` demonstrations, written atomically as
 // "<out>.parts/shard-NNNNN.h5" by `workers` threads (each with its own Env), then merged in shard
 // order into `out` atomically; the parts directory is removed afterwards. A rerun after an
@@ -29,13 +29,13 @@ struct GenerateOptions {
   int shard_size = 250;       // demonstrations per shard, >= 1 (D-6)
   int max_tries = 1000;       // instances drawn per demonstration before giving up, >= 1
   bool quiet = false;         // no progress bar
-  bool teleport = false;      // Env::set_teleport: kitchen without motion planning (K3)
+  bool teleport = false;      // Env::set_teleport: kitchen without motion planning (K-12)
   // Ablation switches (grid only, docs/decisions.md ); recorded in the generator config
   // when set, so default datasets are unchanged.
   bool freeze_distractors = false;  // the reference's frozen distractor doors (G-1)
   // > 0: the reference's tasks x episodes structure: demonstration i belongs to task
   // i / (demos / tasks), whose task draw comes from derive_seed(seed, "task", k); demos must be
-  // a multiple of tasks. 0: every demonstration draws its own task (G6).
+  // a multiple of tasks. 0: every demonstration draws its own task (D-17).
   int64_t tasks = 0;
 
   Status validate() const;
@@ -45,7 +45,7 @@ struct GenerateStats {
   int64_t demos = 0;
   int64_t steps = 0;     // recorded steps, done records included
   int64_t actions = 0;   // primitive actions (steps minus one done record per demo)
-  int64_t rejected = 0;  // unsolvable instances drawn and discarded (G3)
+  int64_t rejected = 0;  // unsolvable instances drawn and discarded (D-4)
   int shards = 0;
   int shards_reused = 0;  // finished shards of an earlier run that were kept
   double wall_seconds = 0.0;

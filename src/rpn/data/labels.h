@@ -1,6 +1,6 @@
 #pragma once
-// Label rows of one recorded step from the extended trace being executed (learning.md 3.4,
-// grid.md 8.2; L3): goal / mask / focus per level, reachable only at the leaf, one satisfied row
+// Label rows of one recorded step from the extended trace being executed (docs/decisions.md
+// D-16): goal / mask / focus per level, reachable only at the leaf, one satisfied row
 // per atom per level, one dependency row per ordered pair of distinct atoms of a level. No dummy
 // dependency row: a step whose levels all have fewer than two atoms has Q = 0 rows.
 

@@ -14,7 +14,7 @@
 
 namespace rpn::data {
 
-// The labels of one recorded step (learning.md 3.4, grid.md 8.2).
+// The labels of one recorded step (docs/decisions.md D-16).
 struct StepLabels {
   int num_levels = 0;               // L >= 1; level 0 = final-goal level, L-1 = leaf
   std::vector<uint8_t> goal;        // (L x E x P) 0/1 values of all atoms of the level
@@ -25,7 +25,7 @@ struct StepLabels {
   std::vector<int32_t> satisfied;
   // One row per ordered pair of distinct atoms of a level:
   // [level, e1, e2, value1 (P), mask1 (P), value2 (P), mask2 (P), label]    -> (Q x (4 + 4P)).
-  // Q = 0 when no level has two atoms (the reference's dummy row is not stored, L3).
+  // Q = 0 when no level has two atoms (the reference's dummy row is not stored, D-3).
   std::vector<int32_t> dependency;
 };
 
@@ -43,7 +43,7 @@ struct Episode {
   std::string task;                        // "doorkey-d2"
   uint64_t seed = 0;                       // the instance seed reset() was called with
   int index = 0;                           // demonstration index within its dataset
-  int rejected = 0;                        // unsolvable instances drawn before this one (G3)
+  int rejected = 0;                        // unsolvable instances drawn before this one (D-4)
   std::vector<symbolic::Atom> goal;        // final goal
   std::vector<int64_t> observation_shape;  // e.g. (N x F) or (N x 24 x 24 x 3)
   std::vector<Step> steps;

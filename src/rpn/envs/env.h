@@ -3,7 +3,7 @@
 // (envs/grid, envs/kitchen) implements it; nothing above envs/ knows which domain it drives.
 //
 // One Env object is reused across episodes: reset(seed) draws a fresh instance (task draw and
-// layout, G6) from that seed alone, so episode i is the same whichever worker runs it.
+// layout, D-17) from that seed alone, so episode i is the same whichever worker runs it.
 
 #include <cstdint>
 #include <functional>
@@ -21,7 +21,7 @@
 
 namespace rpn::envs {
 
-// A task instance as the problem generators give it (learning.md 3.1): the final goal, the
+// A task instance as the problem generators give it (D-15): the final goal, the
 // expert's ordered intermediate steps (the last step is the goal itself) and extra ordered
 // dependency pairs (first depends on second). Atom order inside a step is the task's order.
 struct Problem {
@@ -30,7 +30,7 @@ struct Problem {
   std::vector<std::pair<symbolic::Atom, symbolic::Atom>> dependencies;
 };
 
-// Outcome of running a controller macro on a subgoal (grid.md 7.3, kitchen.md 3.2).
+// Outcome of running a controller macro on a subgoal (G-17, K-6).
 enum class MacroStatus : uint8_t {
   kOk,                 // executed to completion (the subgoal may still not hold)
   kControllerFailure,  // the paper's "Controller": no path / no placement
@@ -65,7 +65,7 @@ struct TaskInfo {
   std::string name;         // "doorkey-d6", "kitchen-i3-d2"
   std::string domain;       // "doorkey", "roomgoal", "kitchen"
   std::string description;  // one line for `rpn list`
-  int max_planner_calls = 100;  // episode limit (G4: grid 100; K7: kitchen 10 x I)
+  int max_planner_calls = 100;  // episode limit (E-7: grid 100, kitchen 10 x I)
   // What a seed generates (docs/decisions.md D-14): bumped whenever a change to the env, its
   // expert or its controllers changes the demonstrations of some seed. Recorded in datasets and
   // shard and stage configs, so work of an older generator is redone, not reused.
@@ -87,7 +87,7 @@ class Env {
   virtual Observation observe() const = 0;
   virtual std::vector<NamedArray> extras() const { return {}; }
 
-  // Controller fidelity: teleport = skip motion planning (kitchen K3, for fast dataset
+  // Controller fidelity: teleport = skip motion planning (K-20, for fast dataset
   // generation; grasp and placement poses are still collision-checked). Domains whose
   // controllers do not plan motions ignore it.
   virtual void set_teleport(bool /*teleport*/) {}
@@ -96,7 +96,7 @@ class Env {
   // them (an error naming the task) and accept the defaults.
   // * freeze distractors: the reference's accidental freeze of distractor door states (G-1);
   // * task seed: the next resets draw the task (not the layout) from this seed, the reference's
-  //   tasks x episodes structure; nullopt: from each reset's seed (the default, G6).
+  //   tasks x episodes structure; nullopt: from each reset's seed (the default, D-17).
   virtual Status set_freeze_distractors(bool freeze) {
     return freeze ? Error{"task '" + task().name + "' has no distractors to freeze (grid only)"}
                   : ok_status();
@@ -106,7 +106,7 @@ class Env {
                      : ok_status();
   }
 
-  // Runs the domain's controller on `subgoal` to completion (no replanning inside, G4).
+  // Runs the domain's controller on `subgoal` to completion (no replanning inside, E-7).
   virtual MacroOutcome execute(const symbolic::Goal& subgoal,
                                const BeforeActionHook& before_action = {}) = 0;
 

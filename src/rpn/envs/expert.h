@@ -1,6 +1,6 @@
 #pragma once
-// The scripted expert demonstrator (grid.md 7.5, kitchen.md 5.4) and the draw of expert-solvable
-// instances (G3, K5) that data generation and evaluation share.
+// The scripted expert demonstrator (docs/decisions.md D-17) and the draw of expert-solvable
+// instances (D-4) that data generation and evaluation share.
 //
 // The expert turns the problem's step list into regression traces (symbolic::parse_plan) and runs
 // them in order: a trace whose leaf block already holds is skipped, otherwise the env's
@@ -23,7 +23,7 @@ enum class ExpertStatus : uint8_t {
   kControllerFailure,  // the controller found no path / placement (grid MACRO_FAILURE)
   kBadGoal,            // the controller rejected a leaf block (never for a correct task)
   kLeafNotAchieved,    // a macro ran but its leaf block does not hold afterwards
-  kSuboptimal,         // a leaf is unmet although the final goal already holds (kitchen.md 5.4)
+  kSuboptimal,         // a leaf is unmet although the final goal already holds (D-4)
   kGoalNotReached,     // every trace ran but the final goal does not hold
   kBadPlan,            // parse_plan rejected the problem's steps
 };

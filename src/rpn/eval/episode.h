@@ -1,8 +1,8 @@
 #pragma once
-// One evaluation episode (grid.md 9.2 with G4, kitchen.md's equivalent): up to the task's limit of
+// One evaluation episode (docs/decisions.md E-7): up to the task's limit of
 // planner calls (100 for the grid); each call plans from the current state, and a subgoal is
 // executed by the env's controller to completion (no replanning inside a macro). The episode
-// ends in success (the final goal holds after a macro) or in exactly one error category (L7).
+// ends in success (the final goal holds after a macro) or in exactly one error category (E-18).
 
 #include <array>
 #include <cstdint>
@@ -17,7 +17,7 @@
 
 namespace rpn::eval {
 
-// The paper's outcome of an episode: success or one of its six error categories (L7).
+// The paper's outcome of an episode: success or one of its six error categories (E-18).
 enum class Outcome : uint8_t {
   kSuccess,
   kAllSat,      // network: serialization found no block (incl. a cyclic block graph)
@@ -47,7 +47,7 @@ struct Decision {
 };
 
 struct EpisodeOptions {
-  int max_planner_calls = 100;  // G4 (the task's TaskInfo::max_planner_calls); >= 1
+  int max_planner_calls = 100;  // E-7 (the task's TaskInfo::max_planner_calls); >= 1
   // Optional: sees every decision (rpn plan prints them), and the env before every primitive
   // action (rpn plan --frames renders them).
   std::function<void(const Decision&)> on_decision;

@@ -122,7 +122,7 @@ Result<EpisodeRecord> record_episode(envs::Env& env, planning::Planner& inner,
   LabellingPlanner planner(inner, o.html);
   const std::string task = env.task().name;
 
-  // The instance: the same draw as `rpn eval` trial T of seed S (expert-solvable, G3).
+  // The instance: the same draw as `rpn eval` trial T of seed S (expert-solvable, D-4).
   const uint64_t base = derive_seed(o.seed, "eval", static_cast<uint64_t>(o.trial));
   auto inst = envs::draw_solvable(env, base, o.max_expert_tries);
   if (!inst.ok()) return inst.error();

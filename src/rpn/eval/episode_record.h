@@ -43,7 +43,7 @@ struct RecordOptions {
 
 struct EpisodeRecord {
   EpisodeResult result;
-  uint64_t instance_seed = 0;  // the expert-solvable instance drawn (G3)
+  uint64_t instance_seed = 0;  // the expert-solvable instance drawn (D-4)
   int rejected = 0;            // instances rejected before it
   int frames = 0;              // PNGs written
   std::filesystem::path page;  // dir/index.html (html only)

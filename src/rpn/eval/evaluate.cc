@@ -93,7 +93,7 @@ Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_e
       const uint64_t seed = options.first_seed + static_cast<uint64_t>(i / options.trials);
       const auto trial = static_cast<uint64_t>(i % options.trials);
       const uint64_t base = derive_seed(seed, "eval", trial);
-      // An expert-solvable instance (G3), left reset at its initial state.
+      // An expert-solvable instance (D-4), left reset at its initial state.
       auto inst = envs::draw_solvable(env, base, options.max_expert_tries);
       if (!inst.ok()) {
         std::lock_guard<std::mutex> lock(error_mu);

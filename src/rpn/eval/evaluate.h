@@ -1,9 +1,9 @@
 #pragma once
-// Seeded evaluation of a planner on a task (grid.md 9, G3, G4, G6): `seeds` evaluation seeds x
-// `trials` fresh expert-solvable instances each, run on `workers` threads, aggregated into an
-// EvalReport (success rate and subgoal completion as mean and standard error over the seeds, the
-// error breakdown, primitive actions, planner calls, per-decision latency, expert rejections).
-// A library call (EvalOptions -> EvalReport) so that `rpn eval` and `rpn reproduce` share it.
+// Seeded evaluation of a planner on a task (docs/decisions.md E-6, E-7, D-4): `seeds` evaluation
+// seeds x `trials` fresh expert-solvable instances each, run on `workers` threads, aggregated into
+// an EvalReport (success rate and subgoal completion as mean and standard error over the seeds, the
+// error breakdown, primitive actions, planner calls, per-decision latency, expert rejections). A
+// library call (EvalOptions -> EvalReport) so that `rpn eval` and `rpn reproduce` share it.
 //
 // Seed scheme (docs/decisions.md E-6): trial t of evaluation seed s starts from
 //   base = derive_seed(s, "eval", t)
@@ -29,12 +29,12 @@
 namespace rpn::eval {
 
 struct EvalOptions {
-  int trials = 1000;            // trials per evaluation seed (G6: 1000); in [1, 10^7]
-  int seeds = 5;                // number of evaluation seeds (G6: 5); in [1, 1000]
+  int trials = 1000;            // trials per evaluation seed (E-6: 1000); in [1, 10^7]
+  int seeds = 5;                // number of evaluation seeds (E-6: 5); in [1, 1000]
   uint64_t first_seed = 0;      // evaluation seeds are first_seed .. first_seed + seeds - 1
   int workers = 1;              // threads, each with its own env and planner; in [1, 256]
-  int max_planner_calls = 0;    // 0 = the task's limit (G4: 100 for the grid)
-  int max_expert_tries = 1000;  // instances drawn per trial before giving up (G3); >= 1
+  int max_planner_calls = 0;    // 0 = the task's limit (E-7: 100 for the grid)
+  int max_expert_tries = 1000;  // instances drawn per trial before giving up (D-4); >= 1
   bool progress = false;        // a progress bar on stderr
   // Grid ablation (docs/decisions.md A-1): the reference's frozen distractor doors on every env;
   // an error for other domains. Recorded in the results' config when set.

@@ -11,10 +11,10 @@
 // Tie-break (deterministic, documented in docs/decisions.md G-4): the open list pops the entry
 // with the smallest f = g + h; among equal f the entry inserted first (a FIFO insertion counter),
 // which is the reference's "first node in insertion order with strictly minimal f" rule
-// (grid.md 7.1). A state is re-inserted only when its g strictly improves, and an entry popped
-// for an already-closed state is skipped (lazy deletion); with a consistent heuristic this gives
-// the same optimal cost as the reference's duplicate re-expansion.
-// The goal test is applied when a state is popped.
+// (docs/decisions.md G-4). A state is re-inserted only when its g strictly improves, and an entry
+// popped for an already-closed state is skipped (lazy deletion); with a consistent heuristic this
+// gives the same optimal cost as the reference's duplicate re-expansion. The goal test is applied
+// when a state is popped.
 //
 // Complexity: O(X log X) for X expansions, X <= min(num_states, max_expansions). All storage is
 // owned by the AStar object and reused across searches (no allocation after the first few

@@ -1,6 +1,6 @@
 #pragma once
 // A small directed graph on nodes 0..n-1 (n is a goal's atom count, typically <= 20), and the
-// routines of subgoal serialization (learning.md L1 and section 6):
+// routines of subgoal serialization (docs/decisions.md E-1, GR-1..GR-5):
 //   maximal cliques of the mutual-edge graph -> block DAG -> dependencies-first topological order.
 // An edge u -> v means "u depends on v" (v must be achieved before u).
 //
@@ -69,7 +69,7 @@ TopoResult dependencies_first_order(const DiGraph& g, std::span<const int> tie_k
 TopoResult networkx_dependencies_first_order(const DiGraph& g);
 
 // ---------------------------------------------------------------------------------------------
-// Subgoal serialization in one call (learning.md L1 and section 6), for the planner.
+// Subgoal serialization in one call (E-1), for the planner.
 
 enum class SerializeStatus : uint8_t {
   kOk,     // blocks holds every node, dependencies first
@@ -86,7 +86,7 @@ struct BlockSerialization {
   // kOk: the blocks (each ascending) in dependencies-first order: a block comes only after every
   // block it depends on. Among ready blocks the one with the smallest key goes first, where a
   // block's key is the smallest node_key of its members (node_key empty: the node index). The
-  // planner numbers atoms in row-major (entity, predicate) order, so this is learning.md L1's
+  // planner numbers atoms in row-major (entity, predicate) order, so this is E-1's
   // "lowest (entity, predicate) index". Empty unless kOk.
   std::vector<std::vector<int>> blocks;
   // True when two maximal cliques share a node; the status is then always kCycle (the overlap is
@@ -99,7 +99,7 @@ struct BlockSerialization {
 BlockSerialization serialize_blocks(const DiGraph& g, std::span<const int> node_key = {});
 
 // The index in `blocks` of the first block with no flagged member (flagged[node] != 0), or -1.
-// With the paper's variant (L1) satisfied atoms are dropped before the graph is built and the
+// With the paper's variant (E-1) satisfied atoms are dropped before the graph is built and the
 // planner takes blocks[0]; the reference's variant passes the predicted-satisfied flags here.
 // O(total members). Precondition: flagged covers every member.
 int first_unflagged_block(const std::vector<std::vector<int>>& blocks,

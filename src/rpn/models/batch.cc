@@ -294,7 +294,7 @@ Result<Batch> SampleSet::try_make_batch(std::span<const int64_t> samples, uint64
     for (int64_t k = 0; k < 2 * p; ++k) sat_sym[i * 2 * p + k] = static_cast<float>((*sr)[2 + k]);
     sat_lab[i] = (*sr)[sat_w - 1] ? 1 : 0;
 
-    // One random dependency row: [level, e1, e2, 4P symbols, label]; none -> loss mask 0 (L3).
+    // One random dependency row: [level, e1, e2, 4P symbols, label]; none -> loss mask 0 (D-3).
     const auto d_rows = static_cast<uint64_t>(st.num_dependency_rows(si));
     if (d_rows > 0) {
       auto dr = st.dependency_row(si, static_cast<int64_t>(rng.below(d_rows)), &scratch[0]);

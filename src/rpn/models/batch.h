@@ -1,5 +1,5 @@
 #pragma once
-// Training batches from demonstration records (learning.md 3.7, grid.md 8.3, Decision L3).
+// Training batches from demonstration records (docs/decisions.md T-2, D-16).
 //
 // A SampleSet indexes every trainable step (each episode's last, done step is excluded). A sample
 // draws, from its batch's own Rng: a level l ~ U{0..L-1}; then goal / goal mask / focus of level

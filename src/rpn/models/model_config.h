@@ -3,7 +3,7 @@
 // Torch-free, so the CLI, the planner and checkpoint metadata can share it.
 //
 // Every layer size derives from (N, E, P) of the domain and the dataset's observation shape
-// (learning.md 2.2-2.3); only the free hyperparameters (hidden widths, encoder widths) are
+// (docs/decisions.md T-9); only the free hyperparameters (hidden widths, encoder widths) are
 // configurable, and their defaults follow the reference configs:
 //   raw object rows (grid, observation N x n_in):  hidden [64,64,64], E2E [128,128,128],
 //     satisfied/dependency take the raw symbols, RPN reachable is a flat MLP, RP-only reachable
@@ -49,7 +49,7 @@ struct ModelConfig {
   int num_entities = 0;                    // E: N (objects only) or N + N*N (with pairs)
   int num_predicates = 0;                  // P
   std::vector<int64_t> observation_shape;  // per sample: (N x D) or (N x 24 x 24 x 3)
-  std::vector<int> hidden;                 // MLP hidden widths (heads of 2.2 / 2.3)
+  std::vector<int> hidden;                 // MLP hidden widths (heads of T-9)
   int symbol_encoder = 0;                  // 0: raw symbols; > 0: Linear+ReLU symbol encoders
   int image_encoding = 32;                 // ImageEncoder output width (images only)
   bool pooled_reachable = false;           // per-entity + max reachable (ReachableNet)

@@ -1,5 +1,5 @@
 #pragma once
-// libtorch modules of learning.md section 2 (Options/Impl/TORCH_MODULE style). Includes torch:
+// libtorch modules of docs/decisions.md T-9 (Options/Impl/TORCH_MODULE style). Includes torch:
 // include this only from .cc files of models/, train/ and planning/learned/.
 //
 // Notation: B batch, N objects, D per-object features, E entities, F per-entity features,
@@ -19,7 +19,7 @@
 
 namespace rpn::models {
 
-// MLP(in, out, hidden) of 2.1: Linear(in, h1), ReLU, ..., Linear(h_last, out); no output
+// MLP(in, out, hidden) (T-9): Linear(in, h1), ReLU, ..., Linear(h_last, out); no output
 // activation unless requested; libtorch default init (the same as PyTorch's).
 struct MlpOptions {
   int in = 0;
@@ -163,7 +163,7 @@ struct Outputs {
 
 struct Batch;  // rpn/models/batch.h
 
-// One planner network of any kind (learning.md 2.2 / 2.3), built from a validated ModelConfig.
+// One planner network of any kind (T-9), built from a validated ModelConfig.
 // Parameter names (state dict keys) are stable: "encoder.*", "preimage.mlp.<i>.weight",
 // "reachable.*", "satisfied.*", "dependency.*", "subgoal.*", "focus.*".
 class PlannerNetImpl : public torch::nn::Module {
@@ -206,7 +206,7 @@ class PlannerNetImpl : public torch::nn::Module {
   bool has_subgoal() const { return !subgoal_.is_empty(); }
   bool has_focus() const { return !focus_.is_empty(); }
 
-  // The training forward of 2.4 (teacher forcing: the ground-truth focus feeds preimage and
+  // The training forward (teacher forcing: the ground-truth focus feeds preimage and
   // reachable).
   Outputs forward(const Batch& batch);
 

@@ -36,7 +36,7 @@ std::vector<float> to_vector(const torch::Tensor& t) {
   return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
 }
 
-// value-vector then mask-vector of an atom (learning.md 1.3).
+// value-vector then mask-vector of an atom (docs/decisions.md S5).
 void put_symbols(float* out, const symbolic::Atom& a, int p) {
   out[a.predicate] = a.value ? 1.0f : 0.0f;
   out[p + a.predicate] = 1.0f;

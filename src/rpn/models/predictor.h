@@ -15,7 +15,7 @@
 //   auto sg = p->subgoal(classes);           // SS-only (input: the focus) / E2E (the goal)
 //   auto fo = p->focus(classes);             // RP-only (input: the current goal)
 // Logit layouts are row-major: cell (e, p) class c at (e*P + p)*3 + c. Decisions are argmax with
-// ties to class 0 (learning.md 7.8). A Predictor (and its copies, which share state) is not
+// ties to class 0 (docs/decisions.md E-4). A Predictor (and its copies, which share state) is not
 // thread-safe: load one per thread.
 //
 // state_dict() exposes the raw weights so a plain-C++ evaluator can copy them; parameter names

@@ -1,14 +1,14 @@
 #pragma once
 // The ground-truth SubgoalOracle: answers from the env's symbolic state and the task's known
-// structure, i.e. the regression traces of parse_plan (learning.md 3.2) on the problem's steps.
+// structure, i.e. the regression traces of parse_plan (D-15) on the problem's steps.
 // With it RPN planning solves essentially every expert-solvable instance, which validates the
 // planner and the controllers and gives the upper-bound ("oracle") row of the results.
 //
 // Answers (docs/decisions.md E-4):
 //   satisfied(a)    the atom holds in env.symbolic_state() (an atom on a missing object does
-//                   not, G5);
+//                   not, G-7);
 //   dependency(a,b) a and b lie in the same group at some level of some trace, or (a, b) is
-//                   one of the problem's extra dependency pairs (grid.md 7.4: in the grid a
+//                   one of the problem's extra dependency pairs (G-15: in the grid a
 //                   dependency label just means "same block");
 //   regress(F)      the trace rule of F: a group G of some trace level with F a subset of G and
 //                   every atom of G \ F true now (the paper's serializer drops satisfied atoms, so

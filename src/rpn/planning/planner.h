@@ -1,10 +1,10 @@
 #pragma once
-// Regression planning (learning.md 5.2, the paper's Algorithm 1 with Algorithm 2 as the
+// Regression planning (docs/decisions.md E-17, the paper's Algorithm 1 with Algorithm 2 as the
 // serializer): starting from the task goal, serialize, pick the focus block, ask whether it is
 // reachable now; if so it is the subgoal for the controller, else regress to its predicted
-// precondition and repeat, up to depth M = 10 (L6).
+// precondition and repeat, up to depth M = 10 (E-17).
 //
-// Exits (L7, the network half of the paper's error table): a subgoal; All Sat (serialization
+// Exits (E-18, the network half of the paper's error table): a subgoal; All Sat (serialization
 // found no block, cause kept in the detail: "all satisfied" or "cycle"); No Prec (the current goal
 // is empty, i.e. the previous precondition prediction was all Null); Max Iter (M rounds without a
 // reachable block). Every outcome is a value; the trace records every round.
@@ -25,8 +25,8 @@ namespace rpn::planning {
 
 // The one budget/threshold object of a planner (STYLE.md 5).
 struct PlanOptions {
-  int max_depth = 10;                // M (L6): rounds of serialize + reachable; in [1, 1000]
-  float reachable_threshold = 0.5f;  // reachable iff p > threshold (L6); in (0, 1)
+  int max_depth = 10;                // M (E-17): rounds of serialize + reachable; in [1, 1000]
+  float reachable_threshold = 0.5f;  // reachable iff p > threshold (E-4); in (0, 1)
   // A predicted precondition with more atoms ends the plan as No Prec (E-16): serializing K atoms
   // costs K^2 dependency predictions, and an untrained network predicts hundreds. The largest
   // real goal (kitchen I=6, D=3) has 15. In [1, 100000].
@@ -73,7 +73,7 @@ class Planner {
 };
 
 // Regression planning against a SubgoalOracle. With an oracle that has a focus head and
-// use_focus_head set, the focus head replaces serialization (the RP-only baseline, 5.4).
+// use_focus_head set, the focus head replaces serialization (the RP-only baseline, E-11).
 class RegressionPlanner final : public Planner {
  public:
   struct Config {

@@ -1,9 +1,9 @@
 #pragma once
-// Subgoal serialization (learning.md L1, the paper's Algorithm 2, and section 5.3/6): split a goal
-// into blocks of mutually dependent atoms, order the blocks dependencies-first, and pick the
+// Subgoal serialization (docs/decisions.md E-1, the paper's Algorithm 2): split a goal into
+// blocks of mutually dependent atoms, order the blocks dependencies-first, and pick the
 // block to work on now.
 //
-// kPaper (the default, L1):
+// kPaper (the default, E-1):
 //   1. atoms = the goal's atoms in canonical (entity, predicate) order: K atoms;
 //   2. satisfied head on all K atoms; drop those with p > threshold;
 //   3. dependency head on all ordered pairs of the remaining K' atoms; edge r -> c iff p > thr;
@@ -12,7 +12,7 @@
 //      the lowest (entity, predicate) cell (graph::dependencies_first_order with that tie key);
 //   6. the focus is the first block of that order (it depends on no other remaining block).
 //   No atom left -> All Sat, cause kAllSatisfied. A cyclic block graph (which includes
-//   overlapping cliques, learning.md 6) -> All Sat, cause kCycle.
+//   overlapping cliques, E-3) -> All Sat, cause kCycle.
 // kReference (the reference code's variant, an explicit option, docs/decisions.md E-2):
 //   build the graph over all K atoms and take the first block, in the same order, none of whose
 //   members is predicted satisfied; a cycle or no such block -> All Sat.
@@ -30,7 +30,7 @@ namespace rpn::planning {
 
 enum class SerializationMode : uint8_t { kPaper, kReference };
 
-// Which ready block goes first (docs/decisions.md A-3). kLowest (the default, L1): the block with
+// Which ready block goes first (docs/decisions.md A-3). kLowest (the default, E-1): the block with
 // the lowest atom index. kNetworkx: the reference's networkx 2.8 order over the cliques in
 // lexicographic order (graph::networkx_dependencies_first_order): among independent blocks the
 // one with the highest atom indices. kHighest: the block with the highest atom index
@@ -47,15 +47,15 @@ std::string_view tie_break_name(TieBreak t);
 std::optional<TieBreak> parse_tie_break(std::string_view name);
 
 // The tie-break `auto` resolves to (docs/decisions.md T-15): kProgress for the kitchen, whose
-// demonstrations finish each ingredient before the next, kLowest (L1) elsewhere (the grid tables
+// demonstrations finish each ingredient before the next, kLowest (E-1) elsewhere (the grid tables
 // were measured with it).
 TieBreak default_tie_break(std::string_view domain);
 
 struct SerializeOptions {
   SerializationMode mode = SerializationMode::kPaper;
   TieBreak tie_break = TieBreak::kLowest;
-  float satisfied_threshold = 0.5f;   // satisfied iff p > threshold (L6); in (0, 1)
-  float dependency_threshold = 0.5f;  // edge iff p > threshold (L6); in (0, 1)
+  float satisfied_threshold = 0.5f;   // satisfied iff p > threshold (E-4); in (0, 1)
+  float dependency_threshold = 0.5f;  // edge iff p > threshold (E-4); in (0, 1)
   Status validate() const;
 };
 

@@ -1,6 +1,6 @@
 #pragma once
 // `rpn reproduce grid`: the paper's grid table from scratch in one call (issue "Reproduction";
-// grid.md 9-10). Stages, each a library call in process, outputs under `out`:
+// docs/decisions.md R-17). Stages, each a library call in process, outputs under `out`:
 //   data/    <domain>-train.h5, <domain>-val.h5     data::generate_dataset (doorkey-d2,
 //                                                   roomgoal-train; validation seed + 1000000)
 //   runs/    <domain>-<kind>/best.pt, metrics.jsonl train::train_model for rpn, ss-only,

@@ -175,7 +175,7 @@ Status KitchenPipeline::eval_task(const std::string& task, const std::string& pl
     s.eval.first_seed = seed;
     s.eval.workers = o_.workers;
     s.eval.progress = !o_.quiet;
-    s.extra_config = {{"teleport", false}};  // evaluation plans motions (kitchen K3)
+    s.extra_config = {{"teleport", false}};  // evaluation plans motions (K-20)
     s.tie_break = planning::default_tie_break("kitchen");  // T-15, as `rpn eval` does
     auto r = run_eval_stage(cache_, registry_, o_, s);
     if (!r.ok()) return r.error();

@@ -24,7 +24,7 @@ struct GridColumn {
   std::string axis;    // its label on the success figure's x axis: "6", "k-d (train)"
   int doors = 0;       // DoorKey: D, the figure's x; RoomGoal: 0 (a categorical axis)
 };
-// doorkey-d2, -d4, -d6, roomgoal-kd, -dg, -kdg (grid.md 10).
+// doorkey-d2, -d4, -d6, roomgoal-kd, -dg, -kdg (docs/decisions.md R-17).
 const std::vector<GridColumn>& grid_columns();
 
 struct TableInputs {

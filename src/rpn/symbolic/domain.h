@@ -3,7 +3,7 @@
 // Built once, shared const (std::shared_ptr<const Domain>); states and goals are dense arrays
 // indexed by it. Hot paths use integer ids; names appear only when parsing or printing.
 //
-// Entity layout (learning.md 1.2): entity i < N is object i; when the domain has a binary
+// Entity layout (docs/decisions.md S4): entity i < N is object i; when the domain has a binary
 // predicate, the ordered pair (i, j) (self pairs included) follows at row N + i*N + j, so
 // E = N (no binary predicate) or E = N + N*N.
 

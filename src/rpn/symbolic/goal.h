@@ -1,6 +1,6 @@
 #pragma once
 // Atoms, goals (conjunctions of atoms), symbolic states and the 3-class goal tensors of
-// learning.md section 1: class 0 = False, 1 = True, 2 = Null (not part of the goal); the one-hot
+// docs/decisions.md S3: class 0 = False, 1 = True, 2 = Null (not part of the goal); the one-hot
 // form is [E x P x 3] in channel order (False, True, Null), row-major entity -> predicate -> class.
 
 #include <compare>
@@ -62,7 +62,7 @@ class Goal {
   static Goal from_values_mask(const Domain& domain, std::span<const uint8_t> values,
                                std::span<const uint8_t> mask);
   // Decodes a one-hot (or any [E x P x 3] scores): value = channel 1, mask = 1 - channel 2,
-  // an atom wherever mask > 0.5 (learning.md 1.1).
+  // an atom wherever mask > 0.5 (S3).
   static Goal from_one_hot(const Domain& domain, std::span<const float> one_hot);
 
  private:

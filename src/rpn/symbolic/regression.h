@@ -1,5 +1,5 @@
 #pragma once
-// Regression traces from an expert's step list: `parse_plan` of learning.md 3.2 (grid.md 8.1).
+// Regression traces from an expert's step list: `parse_plan` (docs/decisions.md D-15).
 //
 // Input: the task's ordered steps S[0..n-1] (each a list of atoms, S[n-1] is the final goal).
 // Output: the execution units in the order the expert runs them (post-order of the recursive
@@ -33,7 +33,7 @@ struct TraceLevel {
   int num_atoms() const;
 };
 
-// One execution unit (learning.md 3.2 "snapshot").
+// One execution unit (a "snapshot", D-15).
 struct ExtendedTrace {
   std::vector<TraceLevel> levels;  // (L) level 0 = final-goal level, L-1 = leaf
 
@@ -42,7 +42,7 @@ struct ExtendedTrace {
   const std::vector<Atom>& leaf() const { return levels.back().focus_group(); }
 };
 
-// learning.md 3.2 exactly: alias marking, the prune rule, grouping by preimage index, post-order
+// D-15 exactly: alias marking, the prune rule, grouping by preimage index, post-order
 // snapshots with satisfied flags. Errors (one line): an empty step list, an empty step, an atom
 // of a step found in two earlier steps (the reference asserts a unique preimage index), a step
 // whose atoms carry mixed satisfied flags when it is revisited (asserted in the reference).

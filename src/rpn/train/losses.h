@@ -1,9 +1,9 @@
 #pragma once
-// Per-head losses and accuracies (learning.md 4, Decision L2): cross-entropy per head as a true
+// Per-head losses and accuracies (docs/decisions.md T-1, T-17): cross-entropy per head as a true
 // masked mean over the cells / samples whose loss mask is 1, summed without weights.
 //   preimage   CE over all E*P cells of the samples with preimage_mask 1 (not the leaf)
 //   reachable  CE over the batch            satisfied  CE over the batch
-//   dependency CE over samples with dep_mask 1 (a step without atom pairs has none, L3)
+//   dependency CE over samples with dep_mask 1 (a step without atom pairs has none, D-3)
 //   subgoal    CE over all cells (SS-only target from the focus, E2E from the full goal)
 //   focus      CE over all cells (RP-only; the reference logs it as "subgoal")
 // Includes torch.

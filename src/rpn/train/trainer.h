@@ -1,5 +1,5 @@
 #pragma once
-// The training loop (learning.md 4, Decision L5): Adam, lr 1e-3, batch 128; per epoch train on a
+// The training loop (docs/decisions.md T-17): Adam, lr 1e-3, batch 128; per epoch train on a
 // fresh permutation, validate on the held-out set, append per-head losses, accuracies and timings
 // to <out>/metrics.jsonl, checkpoint epoch_<n>.pt and best.pt (lowest validation loss) atomically.
 // Deterministic for a seed, for any number of batch workers; --resume continues from the last
@@ -39,7 +39,7 @@ inline constexpr int kRunLength = 8;
 std::string_view sampler_name(Sampler s);
 Result<Sampler> parse_sampler(std::string_view name);  // "auto", "iid", "runs"
 
-// The preimage loss (docs/decisions.md T-1, A-4). kMasked (L2, the default): the mean over the
+// The preimage loss (docs/decisions.md T-1, A-4). kMasked (T-1, the default): the mean over the
 // cells of the samples whose preimage mask is 1. kReference: the reference's form, the logits and
 // targets multiplied by the mask and the mean over all B*E*P cells (a masked sample adds ln 3 per
 // cell and no gradient, so the term's gradient shrinks by the fraction of masked-in samples).
@@ -72,7 +72,7 @@ struct TrainOptions {
   // Ablation switches (docs/decisions.md ); in the checkpoint's train config when set.
   PreimageLoss preimage_loss = PreimageLoss::kMasked;
   // The reference's dummy dependency row: a step without atom pairs trains the dependency head
-  // on an all-zero row (entities 0 and 0, no symbols) labelled 0, instead of no row (D-3, L3).
+  // on an all-zero row (entities 0 and 0, no symbols) labelled 0, instead of no row (D-3).
   bool dummy_dependency_rows = false;
   // > 0: from epoch K + 1 on, the image encoder is frozen (no gradient, no Adam update) and only
   // the heads train, on fixed features (docs/decisions.md T-13). 0: never. Image models only.

@@ -1,6 +1,6 @@
-// Controllers (grid.md 7.1-7.3): A* over poses is optimal (against BFS) on random layouts and
-// its plans really reach the target; goto facing / on; every Bad Goal case of 7.3 and G5;
-// Controller failure when boxed in; the open-door goal and its leniencies.
+// Controllers (docs/decisions.md G-4, G-5, G-17): A* over poses is optimal (against BFS) on random
+// layouts and its plans really reach the target; goto facing / on; every Bad Goal case of G-17 and
+// G-7; Controller failure when boxed in; the open-door goal and its leniencies.
 
 #include "rpn/envs/grid/controller.h"
 
@@ -154,7 +154,7 @@ TEST(Macro, BadGoalCases) {
   put_key(w, kRG, kBlue, 6, 10);
   w.place_object(floor_object(kRed), 2, 2);
   w.set_agent(6, 5, 3);
-  // G5: a Missing atom, or any atom on a missing object (key_red was never placed).
+  // G-7: a Missing atom, or any atom on a missing object (key_red was never placed).
   EXPECT_EQ(status_of(w, d, "Missing(key_blue)"), MacroStatus::kBadGoal);
   EXPECT_EQ(status_of(w, d, "Holding(key_red)"), MacroStatus::kBadGoal);
   // Check 2: Open(True) / Locked(False) need a door that is not open.
@@ -241,7 +241,7 @@ TEST(Macro, KeyDoorSequence) {
   put_key(w, kDK, kBlue, 3, 7);
   w.set_agent(5, 5, 0);
   PosePlanner planner;
-  // Opening a locked door without its key: goto + toggle, a silent no-op (7.3 consequence).
+  // Opening a locked door without its key: goto + toggle, a silent no-op (G-17).
   MacroPlan p = plan_macro(w, d, goal(d, "Open(door_blue) & !Locked(door_blue)"), planner);
   ASSERT_EQ(p.status, MacroStatus::kOk);
   EXPECT_EQ(p.actions.back(), kToggle);

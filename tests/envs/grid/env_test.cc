@@ -1,5 +1,5 @@
-// GridEnv behind the Env seam, the task registry (G8), the Gymnasium-shaped interface, extras,
-// renders and execute()'s before_action hook.
+// GridEnv behind the Env seam, the task registry (docs/decisions.md G-15), the Gymnasium-shaped
+// interface, extras, renders and execute()'s before_action hook.
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The expert (envs/expert.h) on 500 fresh instances per grid task, against the reference
-// behaviour measured in grid.md section 12: expert-solvable rate and mean primitive actions
-// (excluding done). Observed values are printed; bounds are ~3-4 standard errors around the
-// reference numbers.
+// behaviour measured by running the reference code (docs/decisions.md G-12): expert-solvable rate
+// and mean primitive actions (excluding done). Observed values are printed; bounds are ~3-4
+// standard errors around the reference numbers.
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// Feature rows (grid.md 6.2 incl. its worked check), symbolic state (5.2), goal encodings of
-// hand-made states (5.3), grid_state (6.3 / G10) and the ASCII render (5.4).
+// Feature rows and symbolic state (docs/decisions.md G-16, incl. its worked check), goal
+// encodings of hand-made states (S3), grid_state (G-9) and the ASCII render (G-11).
 
 #include "rpn/envs/grid/features.h"
 
@@ -37,7 +37,7 @@ TEST(GridFeatures, Widths) {
 }
 
 TEST(GridFeatures, SpecWorkedCheck) {
-  // grid.md 6.2: a closed unlocked red door at (L, Fw) = (-5, -1) sets bits {4, 10, 26, 55}.
+  // G-16: a closed unlocked red door at (L, Fw) = (-5, -1) sets bits {4, 10, 26, 55}.
   // Facing south (dir 1), (L, Fw) = (dx, dy): agent (6, 6), door (1, 5).
   GridWorld w = blank_world(kDK);
   w.set_agent(6, 6, 1);

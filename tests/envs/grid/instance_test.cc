@@ -1,5 +1,5 @@
-// Instance sampling (grid.md 2-4, G1, G2): placement constraints, distractor frequencies, the
-// RoomGoal layout rules, problems per 4.1 / 4.2, and a pinned determinism hash.
+// Instance sampling (docs/decisions.md G-14, G-15, G-1): placement constraints, distractor
+// frequencies, the RoomGoal layout rules, problems per G-15, and a pinned determinism hash.
 
 #include "rpn/envs/grid/instance.h"
 
@@ -70,7 +70,7 @@ TEST(DoorKeyInstance, PlacementConstraints) {
 }
 
 TEST(DoorKeyInstance, DistractorAndLockFrequencies) {
-  // G1: distractors 1/2 locked, 1/4 open, 1/4 closed, re-drawn per episode; task locks 1/2.
+  // G-1: distractors 1/2 locked, 1/4 open, 1/4 closed, re-drawn per episode; task locks 1/2.
   int locked = 0, open = 0, closed = 0, task_locked = 0, task_doors = 0;
   int colour_first[6] = {};
   const int n = 4000;
@@ -188,7 +188,7 @@ TEST(RoomGoalInstance, LayoutConstraints) {
         EXPECT_GE(std::abs(key.x - 6) + std::abs(key.y - 6), 2);
         key_rows[key.y]++;
         if (t == inst.target_colour) {
-          EXPECT_EQ(door.is_locked, v != RoomGoalVariant::kDoorGoal);  // G2
+          EXPECT_EQ(door.is_locked, v != RoomGoalVariant::kDoorGoal);  // G-15
         } else {
           ++other;
           locked_other += door.is_locked;

@@ -1,4 +1,4 @@
-// Step semantics of the grid world (grid.md 1.3).
+// Step semantics of the grid world (docs/decisions.md G-13).
 
 #include "rpn/envs/grid/world.h"
 

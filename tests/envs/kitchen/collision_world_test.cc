@@ -18,7 +18,7 @@ TEST(KitchenWorld, BoxesAreExactHullsInflated) {
   EXPECT_NEAR(s.lo.x, -0.60, 1e-9);
   EXPECT_NEAR(s.hi.x, -0.30, 1e-9);
   EXPECT_NEAR(s.hi.z - s.lo.z, 0.01, 1e-9);
-  // A convex hull's AABB is its vertex AABB plus 2 x the 1 mm margin (kitchen.md 1.2).
+  // A convex hull's AABB is its vertex AABB plus 2 x the 1 mm margin (K-3).
   const Aabb o = w.aabb_at(kOrange, Pose{});
   EXPECT_NEAR(o.lo.z, -0.002, 1e-6);
   EXPECT_NEAR(o.hi.z, 0.0714 + 0.002, 1e-6);

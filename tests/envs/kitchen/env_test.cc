@@ -1,5 +1,5 @@
-// KitchenEnv: the initial scene, the symbolic rules, the macros and the expert (kitchen.md 2, 3,
-// 5.3-5.4, 9's acceptance checks).
+// KitchenEnv: the initial scene, the symbolic rules, the macros and the expert (docs/decisions.md
+// K-18..K-22, D-17).
 
 #include <gtest/gtest.h>
 
@@ -89,7 +89,7 @@ TEST(KitchenEnv, PickPlaceAndStateRules) {
   env->reset(5);
   std::vector<int> actions;
   auto hook = [&](int a) { actions.push_back(a); };
-  // An uncleaned veggie in the pot on an active stove stays raw (kitchen.md 2.2).
+  // An uncleaned veggie in the pot on an active stove stays raw (K-19).
   ASSERT_EQ(env->execute(goal("On(pot, stove)"), hook).status, MacroStatus::kOk);
   EXPECT_TRUE(env->on(kPot, kStove));
   EXPECT_FALSE(env->on(kPot, kTray));
@@ -184,7 +184,7 @@ TEST(KitchenEnv, SymbolicStateLayout) {
   }
 }
 
-// The worked example of kitchen.md 5.4: 26 primitive actions (27 records), every goal atom
+// The worked example of K-22: 26 primitive actions (27 records), every goal atom
 // holding at the end, integrity at every step.
 TEST(KitchenEnv, ExpertSolvesTheWorkedExample) {
   auto env = make_env();
@@ -197,7 +197,7 @@ TEST(KitchenEnv, ExpertSolvesTheWorkedExample) {
       ++steps;
       if (violation.empty()) violation = env->integrity_violation();
     });
-    if (!r.ok()) continue;  // a rare controller failure is redrawn (K5)
+    if (!r.ok()) continue;  // a rare controller failure is redrawn (D-4)
     ++solved;
     EXPECT_EQ(r.primitive_actions, 26);
     EXPECT_EQ(steps, 26);
@@ -213,7 +213,7 @@ TEST(KitchenEnv, ExpertSolvesTheWorkedExample) {
   EXPECT_EQ(solved, 2);
 }
 
-// Records per episode (actions + 1) for kitchen-i3-d2 are 25, 27 or 29 (kitchen.md 5.4).
+// Records per episode (actions + 1) for kitchen-i3-d2 are 25, 27 or 29 (K-22).
 TEST(KitchenEnv, RecordsPerEpisodeForTheTrainingTask) {
   auto env = make_env();
   int rejected = 0;
@@ -232,7 +232,7 @@ TEST(KitchenEnv, EveryTaskSizeSolves) {
     auto env = make_env(i, d);
     auto inst = draw_solvable(*env, 100 + static_cast<uint64_t>(i), 10);
     ASSERT_TRUE(inst.ok()) << inst.error().message;
-    EXPECT_LE(inst->expert_macros, 10 * i);  // K7 leaves room
+    EXPECT_LE(inst->expert_macros, 10 * i);  // E-7 leaves room
   }
 }
 

@@ -1,5 +1,5 @@
 // End to end through build/rpn: `rpn render` for a kitchen task (image, crop contact sheet,
-// episode GIF), `rpn generate --teleport` with the same bytes for 1 and 2 workers (K8), and
+// episode GIF), `rpn generate --teleport` with the same bytes for 1 and 2 workers (P3), and
 // one-line errors with exit code 2.
 
 #include <gtest/gtest.h>

@@ -1,4 +1,5 @@
-// Motion planning (K3): RRT-Connect finds a path around an obstacle that the straight line hits.
+// Motion planning (docs/decisions.md K-7): RRT-Connect finds a path around an obstacle that the
+// straight line hits.
 
 #include "rpn/envs/kitchen/motion.h"
 

@@ -1,4 +1,4 @@
-// Rendering (K4): camera fixtures of kitchen.md 4.1, the id pass and boxes, crops, visible state
+// Rendering (docs/decisions.md K-21): camera fixtures, the id pass and boxes, crops, visible state
 // changes, and a golden hash of a fixed scene.
 
 #include <gtest/gtest.h>
@@ -35,7 +35,7 @@ double crop_mean(const Observation& obs, ObjectId o, int channel = -1) {
 }
 
 TEST(KitchenRender, CameraFixtures) {
-  // kitchen.md 4.1 fixture points, to 0.1 px.
+  // Points projected with K-21's camera, to 0.1 px.
   const struct {
     Vec3 w;
     double col, row;

@@ -1,5 +1,5 @@
-// Kitchen task names, meal enumeration (kitchen.md 5.2) and the expert problem (5.3), with the
-// worked trace of 5.4.
+// Kitchen task names, meal enumeration (docs/decisions.md K-22) and the expert problem, with the
+// worked trace of K-22.
 
 #include "rpn/envs/kitchen/task_spec.h"
 
@@ -17,7 +17,7 @@ KitchenTaskSpec spec(int i, int d, int m) {
 }
 
 TEST(KitchenTasks, CountsMatchTheSpecTable) {
-  // kitchen.md 5.2: #meals and #splits.
+  // K-22: #meals and #splits.
   const struct {
     int i, d, meals, splits;
   } table[] = {{3, 2, 1080, 9},  {2, 1, 90, 3},   {4, 1, 1080, 3},
@@ -76,14 +76,14 @@ TEST(KitchenTasks, ParsesNames) {
 TEST(KitchenTasks, RegistryHasEighteenTasksAndTheMVariantsWithStepLimits) {
   TaskRegistry reg;
   register_kitchen_tasks(reg);
-  // 18 kitchen-iI-dD and the 21 kitchen-iI-dD-mM with ceil(I / D) <= M < I (K6, K-2).
+  // 18 kitchen-iI-dD and the 21 kitchen-iI-dD-mM with ceil(I / D) <= M < I (K-2).
   ASSERT_EQ(reg.tasks().size(), 18u + 21u);
   int variants = 0;
   for (const auto& t : reg.tasks()) {
     auto s = parse_task_name(t.name);
     ASSERT_TRUE(s.ok()) << t.name;
     EXPECT_EQ(s->name(), t.name);                         // canonical names only
-    EXPECT_EQ(t.max_planner_calls, 10 * s->ingredients);  // K7
+    EXPECT_EQ(t.max_planner_calls, 10 * s->ingredients);  // E-7
     EXPECT_EQ(t.domain, "kitchen");
     if (s->max_per_dish != s->ingredients) {
       ++variants;
@@ -120,7 +120,7 @@ TEST(KitchenTasks, GoalInThePapersNotation) {
   EXPECT_FALSE(symbolic::parse_goal(d, "On(plate_9, serving1)").ok());
 }
 
-// kitchen.md 5.4: task 3 of 3i_2d_3m_iter, meal ((cabbage), (tomato, pumpkin), ()), plates
+// K-22's example: task 3 of 3i_2d_3m_iter, meal ((cabbage), (tomato, pumpkin), ()), plates
 // plate/2 -> serving1, plate/0 -> serving2: 20 traces with these leaves.
 TEST(KitchenTasks, WorkedTraceOfTheSpec) {
   const auto meals = enumerate_meals(spec(3, 2, 3));
@@ -161,7 +161,7 @@ TEST(KitchenTasks, WorkedTraceOfTheSpec) {
     ASSERT_TRUE(want.ok()) << leaves[k];
     EXPECT_EQ(symbolic::format_goal(d, *leaf), symbolic::format_goal(d, *want)) << "trace " << k;
   }
-  // The first trace has 4 levels (kitchen.md 5.4).
+  // The first trace has 4 levels (K-22).
   EXPECT_EQ((*traces)[0].num_levels(), 4);
 }
 

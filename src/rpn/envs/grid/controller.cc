@@ -31,7 +31,7 @@ bool PosePlanner::plan_to(const GridWorld& world, Pose target, std::vector<int>*
   ++searches_;
   const auto successors = [&](int s, auto&& emit) {
     const int x = s / h4, y = (s / 4) % height_, d = s & 3;
-    // Order: forward, turn right, turn left (grid.md 7.1).
+    // Order: forward, turn right, turn left (G-4).
     const int fx = x + kDirDx[static_cast<size_t>(d)], fy = y + kDirDy[static_cast<size_t>(d)];
     if (world.in_bounds(fx, fy) && world.can_stand(fx, fy)) emit(id(fx, fy, d), 1.0);
     emit(id(x, y, (d + 1) & 3), 1.0);
@@ -46,7 +46,7 @@ bool PosePlanner::plan_to(const GridWorld& world, Pose target, std::vector<int>*
   if (astar_.search(start, goal, successors, heuristic, &path_) != graph::AStarStatus::kFound) {
     return false;
   }
-  // Pose path -> actions: same dir -> forward, dir + 1 -> right, else left (grid.md 7.1).
+  // Pose path -> actions: same dir -> forward, dir + 1 -> right, else left (G-4).
   for (size_t i = 1; i < path_.size(); ++i) {
     const int a = path_[i - 1] & 3, b = path_[i] & 3;
     actions->push_back(a == b ? kForward : (b == ((a + 1) & 3) ? kRight : kLeft));

@@ -1,6 +1,7 @@
 #pragma once
-// Low-level controllers of the grid (grid.md 7.1-7.3): A* over poses, goto(cell, facing | on),
-// and the macro controller that turns one subgoal into a primitive action list (open loop).
+// Low-level controllers of the grid (docs/decisions.md G-4, G-5, G-17): A* over poses, goto(cell,
+// facing | on), and the macro controller that turns one subgoal into a primitive action list (open
+// loop).
 
 #include <string>
 #include <vector>
@@ -28,14 +29,14 @@ class PosePlanner {
  public:
   PosePlanner() = default;
 
-  // A* from the agent's pose to `target` (grid.md 7.1): successors forward, right, left; a pose is
+  // A* from the agent's pose to `target` (G-4): successors forward, right, left; a pose is
   // usable when its cell can be stood on; unit costs; heuristic Euclidean cell distance + cyclic
   // direction difference; tie-break of graph/astar.h. Appends nothing and returns false when the
   // target is unreachable (or the 10000-expansion cap is hit). On success *actions holds the
   // actions (kLeft / kRight / kForward), empty when already there.
   bool plan_to(const GridWorld& world, Pose target, std::vector<int>* actions);
 
-  // goto (grid.md 7.2): candidates in order (facing: east neighbour facing west, south facing
+  // goto (G-5): candidates in order (facing: east neighbour facing west, south facing
   // north, west facing east, north facing south, only neighbours that can be stood on; on: the
   // cell with dir 0..3); the strictly shortest plan wins, the first candidate on ties; a candidate
   // equal to the agent's pose gives the empty plan at once. False when no candidate is reachable.
@@ -59,7 +60,7 @@ struct MacroPlan {
   std::string detail;        // why, for failures
 };
 
-// goal_to_macro (grid.md 7.3, G5): validity checks per atom in canonical order (a Missing atom,
+// goal_to_macro (G-17, G-7): validity checks per atom in canonical order (a Missing atom,
 // a missing object, Open(True)/Locked(False) on something other than a closed door, Holding on a
 // non-key or with a full hand, On on something that cannot be stood on -> kBadGoal); recognition
 // of an open-door goal (an Open atom of any value plus only !Locked of the same object); dispatch:

@@ -1,9 +1,9 @@
 #pragma once
 // What the grid world looks like to the symbolic layer, the networks and other tools:
-//   symbolic state (grid.md 5.2)  (N x 5) 0/1: [is_locked, is_open, on, holding, missing]
-//   feature rows (6.2)            (N x F) 0/1, F = 69 (DoorKey) / 101 (RoomGoal)
-//   grid encoding (6.3, G10)      (W x H x 3) minigrid (type, colour, state), agent (255, dir, 0)
-//   ASCII (5.4) and RGB renders.
+//   symbolic state (G-16)         (N x 5) 0/1: [is_locked, is_open, on, holding, missing]
+//   feature rows (G-16)           (N x F) 0/1, F = 69 (DoorKey) / 101 (RoomGoal)
+//   grid encoding (G-9)           (W x H x 3) minigrid (type, colour, state), agent (255, dir, 0)
+//   ASCII and RGB renders (G-11); rule IDs: docs/decisions.md.
 
 #include <cstdint>
 #include <string>
@@ -24,7 +24,7 @@ void symbolic_state(const GridWorld& world, std::vector<uint8_t>* out);
 // ahead) at 20 + 3 * max_fov + Fw. Held objects have no position bits; missing ones are all 0.
 void feature_rows(const GridWorld& world, int max_fov, std::vector<uint8_t>* out);
 
-// The object's offset (L, Fw) in the agent's frame (grid.md 6.2).
+// The object's offset (L, Fw) in the agent's frame (G-16).
 struct EgoOffset {
   int left = 0;
   int forward = 0;
@@ -36,7 +36,7 @@ EgoOffset ego_offset(const GridWorld& world, int x, int y);
 // is overwritten by (255, dir, 0).
 std::vector<uint8_t> grid_encoding(const GridWorld& world);
 
-// Two characters per cell, rows separated by '\n' (grid.md 5.4): "WG" wall, "D"/"L" + colour
+// Two characters per cell, rows separated by '\n' (G-11): "WG" wall, "D"/"L" + colour
 // initial a closed / locked door, "__" an open door, "K"+c key, "F"+c floor, ">>" "VV" "<<" "^^"
 // the agent by direction, "  " empty.
 std::string render_ascii(const GridWorld& world);

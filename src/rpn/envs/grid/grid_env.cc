@@ -78,7 +78,7 @@ MacroOutcome GridEnv::execute(const symbolic::Goal& subgoal,
   out.status = plan.status;
   out.detail = std::move(plan.detail);
   if (plan.status != MacroStatus::kOk) return out;
-  // Open loop: the whole list runs (G4, no replanning).
+  // Open loop: the whole list runs (E-7, no replanning).
   for (int a : plan.actions) {
     if (before_action) before_action(a);
     instance_.world.step(a);

@@ -27,9 +27,9 @@ struct GridEnvOptions {
 
 // Gymnasium-style step result. `terminated` = the task's final goal holds; `truncated` = the
 // env's nominal step limit (DoorKey 4*11*11 = 484, RoomGoal 1000) is reached. The experiments never
-// read either (grid.md 1.3, 9.4); they are for external drivers.
+// read either (G-13, G-10); they are for external drivers.
 struct GymInfo {
-  bool stuck = false;  // the fork's stuck flag (grid.md 1.3)
+  bool stuck = false;  // the fork's stuck flag (G-13)
   int step_count = 0;
 };
 struct GymStep {
@@ -59,7 +59,7 @@ class GridEnv final : public Env {
 
   symbolic::SymbolicState symbolic_state() const override;  // (N x 5)
   Observation observe() const override;                     // (N x F) uint8 0/1
-  // "grid_state": (W x H x 3) minigrid encoding (G10).
+  // "grid_state": (W x H x 3) minigrid encoding (G-9).
   std::vector<NamedArray> extras() const override;
 
   MacroOutcome execute(const symbolic::Goal& subgoal,

@@ -1,6 +1,7 @@
 #pragma once
-// The grid tasks by name (G8): doorkey-d1 .. doorkey-d6, roomgoal-kd, roomgoal-dg, roomgoal-kdg,
-// roomgoal-train (k-d or d-g by a fair coin from each seed), and the doorkey / roomgoal domains.
+// The grid tasks by name (docs/decisions.md G-15): doorkey-d1 .. doorkey-d6, roomgoal-kd,
+// roomgoal-dg, roomgoal-kdg, roomgoal-train (k-d or d-g by a fair coin from each seed), and the
+// doorkey / roomgoal domains.
 
 #include <memory>
 #include <string_view>
@@ -11,7 +12,7 @@
 
 namespace rpn::envs::grid {
 
-// Adds every grid task (max_planner_calls = 100, G4) and both domains.
+// Adds every grid task (max_planner_calls = 100, E-7) and both domains.
 void register_grid_tasks(TaskRegistry& registry);
 
 // The options of a grid task by name; error for an unknown name.

@@ -16,7 +16,7 @@ using symbolic::Atom;
 
 bool coin(Rng& rng) { return rng.below(2) == 1; }
 
-// Appends the expert steps of one target door (grid.md 4.1 / 4.2 item 5).
+// Appends the expert steps of one target door (G-15).
 void add_door_steps(Layout layout, int t, bool locked, Problem* p) {
   const Atom open{door_object(layout, t), kOpen, true};
   const Atom unlocked{door_object(layout, t), kLocked, false};
@@ -46,7 +46,7 @@ GridObject thing(uint8_t type, int t) {
   return o;
 }
 
-// A distractor door state: locked with p 1/2, else open with p 1/2 (G1).
+// A distractor door state: locked with p 1/2, else open with p 1/2 (G-1).
 void draw_distractor(Rng& rng, bool* locked, bool* open) {
   *locked = coin(rng);
   *open = !*locked && coin(rng);
@@ -70,7 +70,7 @@ Instance sample_doorkey(const GridTaskOptions& opt, uint64_t seed,
   std::vector<bool> task_locked(static_cast<size_t>(d));
   for (int i = 0; i < d; ++i) task_locked[static_cast<size_t>(i)] = coin(task_rng);
 
-  // Goal, steps, dependencies (4.1).
+  // Goal, steps, dependencies (G-15).
   Problem& p = inst.problem;
   for (int c : inst.task_colours) p.goal.push_back(Atom{door_object(kL, c), kOpen, true});
   for (int i = 0; i < d; ++i) {
@@ -161,7 +161,7 @@ Instance sample_roomgoal(const GridTaskOptions& opt, uint64_t seed,
   const int tc = door_colours[static_cast<size_t>(idx)];
   inst.target_colour = tc;
 
-  // Goal, steps, dependencies (4.2).
+  // Goal, steps, dependencies (G-15).
   Problem& p = inst.problem;
   const Atom on_tile{floor_object(tc), kOn, true};
   p.goal = {do_goal ? on_tile : Atom{door_object(kL, tc), kOpen, true}};
@@ -177,7 +177,7 @@ Instance sample_roomgoal(const GridTaskOptions& opt, uint64_t seed,
   // 3. Objects in entity order: door, key, floor of each colour.
   for (int t = 0; t < kNumColours; ++t) {
     const int room = room_of[t];
-    // Door: in the middle of the side room's hallway wall, closed; lock per 4.2.
+    // Door: in the middle of the side room's hallway wall, closed; lock per G-15.
     const bool locked = t == tc ? goal_door_locked : coin(opt.freeze_distractors ? frozen : rng);
     GridObject d = door(t, locked, false);
     d.x = kRoomGoalDoorCells[room][0];

@@ -1,6 +1,6 @@
 #pragma once
-// Drawing a grid instance (task draw + layout) from one seed (grid.md 2-4; G1, G2, G6, G7).
-// The draws come from one rpn::Rng(seed) in the reference's order of sampling steps:
+// Drawing a grid instance (task draw + layout) from one seed (docs/decisions.md G-14, G-15, G-1,
+// G-3). The draws come from one rpn::Rng(seed) in the reference's order of sampling steps:
 //   DoorKey:  task colours (D distinct, random order), D lock coins; door-cell permutation; per
 //             door in entity order its distractor state then its cell; keys in entity order
 //             (rejection on [2..9]^2); agent (any empty cell, uniform direction).
@@ -33,7 +33,7 @@ struct GridTaskOptions {
   int num_doors = 2;
   // RoomGoal: which task.
   RoomGoalVariant variant = RoomGoalVariant::kKeyDoor;
-  // G1 default (false): distractor door states are re-drawn every episode. true: the reference's
+  // G-1 default (false): distractor door states are re-drawn every episode. true: the reference's
   // accidental freeze, bug-compatible: DoorKey distractors are a fixed function of the set of task
   // colours, RoomGoal non-target locks a fixed function of (room map, target) (docs G-3).
   bool freeze_distractors = false;
@@ -44,7 +44,7 @@ struct GridTaskOptions {
 // Where the reference puts things (exposed for tests).
 inline constexpr int kDoorKeySize = 11;
 inline constexpr int kRoomGoalSize = 13;
-// DoorKey door cells (grid.md 2), in the reference's list order.
+// DoorKey door cells (G-14), in the reference's list order.
 inline constexpr int kDoorKeyDoorCells[6][2] = {{1, 5}, {9, 5}, {3, 1}, {7, 1}, {3, 9}, {7, 9}};
 // RoomGoal side rooms 0..5 = (col, row) (0,0) (0,1) (0,2) (2,0) (2,1) (2,2): door cells.
 inline constexpr int kRoomGoalDoorCells[6][2] = {{4, 2}, {4, 6}, {4, 10}, {8, 2}, {8, 6}, {8, 10}};

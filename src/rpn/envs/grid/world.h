@@ -1,7 +1,7 @@
 #pragma once
-// The mutable state of one grid-world instance and its step semantics (grid.md section 1).
+// The mutable state of one grid-world instance and its step semantics (docs/decisions.md G-13).
 //
-// Conventions (grid.md 0): cell (x, y), x = column from the left, y = row from the top; cells are
+// Conventions (G-13): cell (x, y), x = column from the left, y = row from the top; cells are
 // stored row-major (y * width + x). Agent direction 0 = east (+x), 1 = south (+y), 2 = west,
 // 3 = north. Objects are the domain's objects in entity order; object i is entity i.
 
@@ -12,7 +12,7 @@
 
 namespace rpn::envs::grid {
 
-// Minigrid object-type indices (grid.md 0), used in features and the grid_state export.
+// Minigrid object-type indices (G-13), used in features and the grid_state export.
 inline constexpr uint8_t kTypeUnseen = 0;
 inline constexpr uint8_t kTypeEmpty = 1;
 inline constexpr uint8_t kTypeWall = 2;
@@ -24,7 +24,7 @@ inline constexpr int kNumTypeIndices = 10;
 // Minigrid colour indices (red 0, green 1, blue 2, purple 3, yellow 4, grey 5).
 inline constexpr int kNumColours = 6;
 inline constexpr uint8_t kColourGrey = 5;
-// The task / entity colour order [red, green, blue, yellow, purple, grey] (grid.md 0, G9) mapped
+// The task / entity colour order [red, green, blue, yellow, purple, grey] (G-13) mapped
 // to minigrid colour indices.
 inline constexpr std::array<uint8_t, kNumColours> kTaskColourIndex = {0, 1, 2, 4, 3, 5};
 // Colour names by task order.
@@ -34,7 +34,7 @@ inline constexpr std::array<std::string_view, kNumColours> kTaskColourName = {
 inline constexpr std::array<std::string_view, kNumColours> kColourName = {
     "red", "green", "blue", "purple", "yellow", "grey"};
 
-// Primitive actions (grid.md 1.2).
+// Primitive actions (G-13).
 enum Action : int {
   kLeft = 0,
   kRight = 1,
@@ -67,7 +67,7 @@ struct Cell {
 };
 
 struct StepInfo {
-  bool stuck = false;  // the fork's `stuck` flag (grid.md 1.3); informational
+  bool stuck = false;  // the fork's `stuck` flag (G-13); informational
 };
 
 class GridWorld {
@@ -109,7 +109,7 @@ class GridWorld {
   int front_x() const { return agent_x_ + kDirDx[static_cast<size_t>(agent_dir_)]; }
   int front_y() const { return agent_y_ + kDirDy[static_cast<size_t>(agent_dir_)]; }
 
-  // One primitive action with the fork's semantics (grid.md 1.3), including the deletion of a key
+  // One primitive action with the fork's semantics (G-13), including the deletion of a key
   // that unlocks its door.
   StepInfo step(int action);
   int step_count() const { return step_count_; }

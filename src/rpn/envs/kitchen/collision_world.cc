@@ -80,7 +80,7 @@ struct CollisionWorld::Impl {
       }
       compound->addChildShape(local, child);
     }
-    // The compound adds no margin of its own: boxes are inflated 1 mm, hulls 2 mm (1.2).
+    // The compound adds no margin of its own: boxes are inflated 1 mm, hulls 2 mm (K-3).
     btCollisionShape* c = own(std::move(compound));
     c->setMargin(0);
     return c;

@@ -1,7 +1,7 @@
 #pragma once
-// The kitchen's collision world (K2): every body and the floating gripper as Bullet collision
-// objects in a plain btCollisionWorld, with poses, AABBs and contact tests. Bullet stays behind
-// the PIMPL; callers use ObjectId handles and plain geometry.
+// The kitchen's collision world (docs/decisions.md K-19): every body and the floating gripper as
+// Bullet collision objects in a plain btCollisionWorld, with poses, AABBs and contact tests. Bullet
+// stays behind the PIMPL; callers use ObjectId handles and plain geometry.
 
 #include <array>
 #include <memory>

@@ -41,7 +41,7 @@ Pose pose_for_aabb_center(const CollisionWorld& w, ObjectId o, double yaw, const
 }
 
 // Top grasps of body `o` at its current pose, all at the top centre of its local AABB: first the
-// reference's four, the gripper yawed by pi/2, 3pi/2, 0 and pi from the body (3.3), then six
+// reference's four, the gripper yawed by pi/2, 3pi/2, 0 and pi from the body (K-5), then six
 // more palm orientations so that every orientation 22.5 degrees apart is tried (the palm box is
 // symmetric under a half turn, so the reference's four give two). A body standing close beside
 // another, e.g. a fruit next to the pan on the stove, can leave room for the palm only at a
@@ -296,7 +296,7 @@ MacroOutcome Macro::place(ObjectId target, ObjectId surface, MacroOutcome out) {
   const Vec3 sc = surf.center();
   Rng rng(streams.next("kitchen-place"));
   int planned = 0;
-  // Rounds of 10 expanding rings x 10 samples about the surface's AABB centre (3.3).
+  // Rounds of 10 expanding rings x 10 samples about the surface's AABB centre (K-14).
   for (int round = 0; round < opt.placement_rounds; ++round) {
     for (int ring = 1; ring <= 10; ++ring) {
       for (int k = 0; k < 10; ++k) {
@@ -359,7 +359,7 @@ MacroOutcome Macro::place(ObjectId target, ObjectId surface, MacroOutcome out) {
             w.set_pose(target, pose);
             // The empty hand retreats straight up or, when that is blocked (a planned descent
             // that slid the body in beside the pot's load), back along the descent, as the
-            // reference's place goes down holding and up empty on one path (3.3, K-16). The
+            // reference's place goes down holding and up empty on one path (K-16). The
             // hand alone is free wherever hand and body were; the path is checked anyway.
             placed = placed && (segment_free(w, empty_hand, ee, approach, opt.planner) ||
                                 path_free(w, empty_hand, down.waypoints, opt.planner));

@@ -1,7 +1,7 @@
 #pragma once
-// Object boxes and crops (kitchen.md 4.3, K4): the modal box of each body's visible pixels in the
-// id pass, squared and expanded x1.1 around its centre, cut out with black padding and
-// area-averaged down to 24 x 24 uint8.
+// Object boxes and crops (docs/decisions.md K-21, K-10): the modal box of each body's visible
+// pixels in the id pass, squared and expanded x1.1 around its centre, cut out with black padding
+// and area-averaged down to 24 x 24 uint8.
 
 #include <array>
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 // Plain geometry shared by the kitchen's collision world, renderer and controllers: vectors,
-// planar-yaw poses, axis-aligned boxes and procedural triangle meshes (K1). No Bullet, no GL.
+// planar-yaw poses, axis-aligned boxes and procedural triangle meshes (K-1). No Bullet, no GL.
 // Units: metres and radians; world frame z up, the table top at z = 0.
 
 #include <array>
@@ -19,12 +19,12 @@ struct Vec3 {
 };
 
 // A body pose: position of the body frame (m) and a rotation about the world z axis (rad).
-// Every kitchen body stays upright (the reference only ever samples yaw, kitchen.md 1.3, 3.3).
+// Every kitchen body stays upright (only yaw is ever sampled, K-18).
 struct Pose {
   Vec3 position;
   double yaw = 0;
   bool operator==(const Pose&) const = default;
-  // Quaternion (qx, qy, qz, qw) of the rotation, as stored in gt_state (kitchen.md 6.3).
+  // Quaternion (qx, qy, qz, qw) of the rotation, as stored in gt_state (K-18).
   std::array<double, 4> quaternion() const {
     return {0.0, 0.0, std::sin(yaw / 2), std::cos(yaw / 2)};
   }

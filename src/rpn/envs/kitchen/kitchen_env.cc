@@ -34,7 +34,7 @@ KitchenEnv::KitchenEnv(KitchenEnvOptions options)
   info_.description =
       fmt::format("Kitchen 3D: cook {} ingredient(s) and serve them on {} dish slot(s)",
                   options_.task.ingredients, options_.task.dishes);
-  info_.max_planner_calls = 10 * options_.task.ingredients;  // K7
+  info_.max_planner_calls = 10 * options_.task.ingredients;  // E-7
   info_.generator_version = kKitchenGeneratorVersion;
   meals_ = enumerate_meals(options_.task);
 }

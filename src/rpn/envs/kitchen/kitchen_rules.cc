@@ -62,7 +62,7 @@ bool ingredient_fact(const Fact& f, int predicate) {
   return f.predicate == predicate && f.value && is_ingredient(f.a);
 }
 
-// The state rules of kitchen.md 2.2 after an action: cooking, then cleaning.
+// The state rules of K-19 after an action: cooking, then cleaning.
 void update(SymbolicState& s) {
   if (flag(s, kStove, kActivated)) {
     for (const auto cw : {kPot, kPan}) {
@@ -84,7 +84,7 @@ void update(SymbolicState& s) {
 }
 
 // The state after the controller's macro for the action atom `action`, or nullopt when the macro
-// is not applicable (kitchen.md 2.3 and 3.2; K-6).
+// is not applicable (K-19, K-6).
 std::optional<SymbolicState> simulate(const Atom& action, SymbolicState s) {
   const Fact f = decode(action);
   if (!f.value) return std::nullopt;

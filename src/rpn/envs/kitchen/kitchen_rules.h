@@ -1,6 +1,6 @@
 #pragma once
 // The kitchen's OracleRules (envs/oracle_rules.h): dependencies, preconditions and reachability
-// from the domain's rules (kitchen.md 2.2-2.3 and 3.2, docs/decisions.md E-13), for any order in
+// from the domain's rules (docs/decisions.md K-19, K-6, E-13), for any order in
 // which a planner takes the ingredients.
 //
 // A symbolic model of one controller call: a subgoal of 1-2 atoms with exactly one positive On or

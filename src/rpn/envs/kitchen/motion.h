@@ -1,9 +1,9 @@
 #pragma once
-// Motion planning for the floating gripper (K3): the gripper and the object it holds move
-// through (x, y, z, yaw) without touching any other body. A straight segment is tried first (as
-// the reference's birrt does); otherwise OMPL's RRT-Connect searches within the budget. Sampling
-// draws from an rpn::Rng and the budget counts iterations, so a plan is reproducible for a seed;
-// the wall-time budget is a safety net only.
+// Motion planning for the floating gripper (docs/decisions.md K-20, K-7): the gripper and the
+// object it holds move through (x, y, z, yaw) without touching any other body. A straight segment
+// is tried first (as the reference's birrt does); otherwise OMPL's RRT-Connect searches within the
+// budget. Sampling draws from an rpn::Rng and the budget counts iterations, so a plan is
+// reproducible for a seed; the wall-time budget is a safety net only.
 
 #include <cstdint>
 #include <optional>

@@ -1,6 +1,6 @@
 #pragma once
-// The 18 kitchen bodies (kitchen.md 1.1), their procedural geometry (K1, sized to 1.2) and the
-// kitchen's symbolic domain (2.1). Object index i is the reference's uid i + 1; names follow the
+// The 18 kitchen bodies (docs/decisions.md K-18), their procedural geometry (K-1) and the
+// kitchen's symbolic domain (K-19). Object index i is the reference's uid i + 1; names follow the
 // goal syntax ("plate_0", "serving1"), listed in docs/kitchen-objects.md.
 
 #include <array>
@@ -26,7 +26,7 @@ inline constexpr ObjectId kTable{0}, kCabbage{1}, kTomato{2}, kPumpkin{3}, kPear
     kBanana{6}, kPlate0{7}, kPlate1{8}, kPlate2{9}, kStove{10}, kSink{11}, kPot{12}, kPan{13},
     kServing1{14}, kServing2{15}, kServing3{16}, kTray{17};
 
-// Predicate axis order (kitchen.md 2.1): unary grasped, cooked, cleaned, activated; binary on.
+// Predicate axis order (K-19): unary grasped, cooked, cleaned, activated; binary on.
 inline constexpr int kGrasped = 0, kCooked = 1, kCleaned = 2, kActivated = 3, kOn = 4;
 inline constexpr int kNumPredicates = 5;
 
@@ -46,7 +46,7 @@ struct ObjectInfo {
   std::string_view name;  // goal-syntax name
   std::string_view type;  // reference type (16 types)
   Category category;
-  int type_index;  // index into kitchen_types() (kitchen.md 1.1 type_indices)
+  int type_index;  // index into kitchen_types() (the plates share one type)
 };
 
 const ObjectInfo& object_info(ObjectId o);
@@ -56,7 +56,7 @@ inline bool is_ingredient(ObjectId o) {
   const auto c = object_info(o).category;
   return c == Category::kVeggie || c == Category::kFruit;
 }
-// GRASPABLE (kitchen.md 2.3): ingredients, pot, pan and plates.
+// GRASPABLE (K-19): ingredients, pot, pan and plates.
 inline bool is_graspable(ObjectId o) {
   const auto c = object_info(o).category;
   return is_ingredient(o) || c == Category::kCookware || c == Category::kPlate;

@@ -22,8 +22,8 @@ namespace {
 
 using Mat4 = std::array<float, 16>;  // column-major, as GL takes it
 
-// Camera of kitchen.md 4.1: yaw 180 deg, pitch -75 deg, distance 1.5 about the origin; vertical
-// FOV 60 deg, aspect 320/240, near 0.01, far 100.
+// Camera of docs/decisions.md K-21: yaw 180 deg, pitch -75 deg, distance 1.5 about the origin;
+// vertical FOV 60 deg, aspect 320/240, near 0.01, far 100.
 constexpr double kFovY = 60.0 * std::numbers::pi / 180.0;
 constexpr double kNear = 0.01, kFar = 100.0;
 
@@ -107,7 +107,7 @@ Mat4 model_matrix(const Pose& pose) {
           1};
 }
 
-// Shading of kitchen.md 4.2, per vertex (Gouraud: the fragment stage only writes, which is what
+// Shading of K-21, per vertex (Gouraud: the fragment stage only writes, which is what
 // llvmpipe spends its time on): 0.6 c + 0.35 max(0, n.L) c + 0.05 spec c, L = normalize(-50, 30,
 // 100); two-sided (normals face the camera). Tints: cooked -> brown (COOK_COLOR, keeping some of
 // the part's brightness), cleaned -> halfway to white and drawn with alpha 0.6 over the scene,

@@ -1,8 +1,8 @@
 #pragma once
-// The kitchen's OpenGL renderer (K4): surfaceless EGL, a GL 3.3 core context (Mesa llvmpipe on
-// CPU), 320x240 RGB from the camera of kitchen.md 4.1 with the lighting of 4.2, and an object-id
-// pass (per pixel, the index of the nearest body, -1 for background) for bounding boxes. EGL and
-// GL stay behind the PIMPL.
+// The kitchen's OpenGL renderer (docs/decisions.md K-21): surfaceless EGL, a GL 3.3 core context
+// (Mesa llvmpipe on CPU), 320x240 RGB with the camera and lighting of K-21, and an object-id pass
+// (per pixel, the index of the nearest body, -1 for background) for bounding boxes. EGL and GL stay
+// behind the PIMPL.
 
 #include <array>
 #include <cstdint>
@@ -19,7 +19,7 @@ namespace rpn::envs::kitchen {
 inline constexpr int kImageWidth = 320;
 inline constexpr int kImageHeight = 240;
 
-// How a body looks right now (kitchen.md 2.2, K4).
+// How a body looks right now (K-19, K-21).
 struct BodyLook {
   enum class Tint : uint8_t { kRaw, kCooked, kCleaned } tint = Tint::kRaw;
   bool active = false;  // an active stove glows red, an active sink turns blue
@@ -36,7 +36,7 @@ struct Frame {
   std::vector<int32_t> ids;  // (240 x 320) body index of the nearest fragment, -1 = background
 };
 
-// Camera of kitchen.md 4.1: world point -> (col, row) pixel, for tests and fixtures.
+// Camera of K-21: world point -> (col, row) pixel, for tests and fixtures.
 std::array<double, 2> project_to_pixel(const Vec3& world);
 
 class Renderer {

@@ -1,5 +1,5 @@
 #pragma once
-// Registers the kitchen tasks kitchen-iI-dD (I in 1..6, D in 1..3, K6) and the kitchen domain.
+// Registers the kitchen tasks kitchen-iI-dD (I in 1..6, D in 1..3, K-2) and the kitchen domain.
 
 #include "rpn/envs/task_registry.h"
 

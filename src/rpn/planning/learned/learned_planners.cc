@@ -164,7 +164,7 @@ class LearnedOracle final : public SubgoalOracle {
   std::array<float, 2> reach_{};
 };
 
-// SS-only (5.4): serialize the task goal once; the subgoal head maps the focus block to the
+// SS-only (E-11): serialize the task goal once; the subgoal head maps the focus block to the
 // subgoal. Only All Sat can end it from the network side.
 class SsOnlyPlanner final : public Planner {
  public:
@@ -195,7 +195,7 @@ class SsOnlyPlanner final : public Planner {
   std::vector<float> logits_;
 };
 
-// E2E (5.4): the subgoal head on [state, whole goal]; never a network error.
+// E2E (E-11): the subgoal head on [state, whole goal]; never a network error.
 class E2ePlanner final : public Planner {
  public:
   E2ePlanner(symbolic::DomainPtr domain, std::unique_ptr<Net> net)

@@ -1,12 +1,12 @@
 #pragma once
-// Planners backed by a trained checkpoint (learning.md 5.2-5.4): RPN (regression planning with
-// the learned SubgoalOracle), SS-only (serialize once, then the subgoal head on the focus block),
-// RP-only (regression planning with the focus head instead of serialization) and E2E (the
+// Planners backed by a trained checkpoint (docs/decisions.md E-17, E-11): RPN (regression planning
+// with the learned SubgoalOracle), SS-only (serialize once, then the subgoal head on the focus
+// block), RP-only (regression planning with the focus head instead of serialization) and E2E (the
 // subgoal head on the whole goal, one step). The networks run through a plain-C++ evaluator
 // (fast_net.h for raw rows, image_net.h for crops) when the model allows it, else through libtorch
 // (models::Predictor); the `plain_torch` switch forces libtorch.
 //
-// Decisions are argmax with ties to class 0 (learning.md 7.8): satisfied / dependency /
+// Decisions are argmax with ties to class 0 (E-4): satisfied / dependency /
 // reachable iff logit[1] > logit[0] (p > 0.5), each predicted goal cell takes its largest logit
 // (first index on ties), Null cells leave the goal.
 
