@@ -1,5 +1,5 @@
 #pragma once
-// The SubgoalOracle seam (ARCHITECTURE.md): what answers the four questions of regression
+// The SubgoalOracle seam (docs/ARCHITECTURE.md): what answers the four questions of regression
 // planning about the current state. The ground-truth oracle (ground_truth_oracle.h) answers from
 // the env's symbolic state and the task's known structure; the learned oracle
 // (planning/learned/) answers with the trained networks. Queries are batched per call: all K

@@ -23,7 +23,7 @@
 
 namespace rpn::planning {
 
-// The one budget/threshold object of a planner (STYLE.md 5).
+// The one budget/threshold object of a planner.
 struct PlanOptions {
   int max_depth = 10;                // M (E-17): rounds of serialize + reachable; in [1, 1000]
   float reachable_threshold = 0.5f;  // reachable iff p > threshold (E-4); in (0, 1)
