@@ -15,36 +15,20 @@ namespace {
 
 void quiet_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
-hid_t file_type(Dtype dtype) {
+H5TypeIds h5_types(Dtype dtype) {
   switch (dtype) {
     case Dtype::kU8:
-      return H5T_STD_U8LE;
+      return {H5T_STD_U8LE, H5T_NATIVE_UINT8};
     case Dtype::kI32:
-      return H5T_STD_I32LE;
+      return {H5T_STD_I32LE, H5T_NATIVE_INT32};
     case Dtype::kI64:
-      return H5T_STD_I64LE;
+      return {H5T_STD_I64LE, H5T_NATIVE_INT64};
     case Dtype::kU64:
-      return H5T_STD_U64LE;
+      return {H5T_STD_U64LE, H5T_NATIVE_UINT64};
     case Dtype::kF32:
-      return H5T_IEEE_F32LE;
+      return {H5T_IEEE_F32LE, H5T_NATIVE_FLOAT};
   }
-  return -1;
-}
-
-hid_t mem_type(Dtype dtype) {
-  switch (dtype) {
-    case Dtype::kU8:
-      return H5T_NATIVE_UINT8;
-    case Dtype::kI32:
-      return H5T_NATIVE_INT32;
-    case Dtype::kI64:
-      return H5T_NATIVE_INT64;
-    case Dtype::kU64:
-      return H5T_NATIVE_UINT64;
-    case Dtype::kF32:
-      return H5T_NATIVE_FLOAT;
-  }
-  return -1;
+  return {-1, -1};
 }
 
 }  // namespace rpn::data

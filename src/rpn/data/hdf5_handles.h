@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <utility>
 
 #include "rpn/data/dataset_schema.h"
@@ -51,31 +52,29 @@ class Handle {
 
 // The schema dtype of each in-memory element type.
 template <typename T>
-constexpr Dtype dtype_of();
-template <>
-constexpr Dtype dtype_of<uint8_t>() {
-  return Dtype::kU8;
-}
-template <>
-constexpr Dtype dtype_of<int32_t>() {
-  return Dtype::kI32;
-}
-template <>
-constexpr Dtype dtype_of<int64_t>() {
-  return Dtype::kI64;
-}
-template <>
-constexpr Dtype dtype_of<uint64_t>() {
-  return Dtype::kU64;
-}
-template <>
-constexpr Dtype dtype_of<float>() {
-  return Dtype::kF32;
+constexpr Dtype dtype_of() {
+  if constexpr (std::is_same_v<T, uint8_t>) {
+    return Dtype::kU8;
+  } else if constexpr (std::is_same_v<T, int32_t>) {
+    return Dtype::kI32;
+  } else if constexpr (std::is_same_v<T, int64_t>) {
+    return Dtype::kI64;
+  } else if constexpr (std::is_same_v<T, uint64_t>) {
+    return Dtype::kU64;
+  } else {
+    static_assert(std::is_same_v<T, float>, "no dataset dtype for this type");
+    return Dtype::kF32;
+  }
 }
 
 // The file (little-endian) and native memory types of a schema dtype.
-hid_t file_type(Dtype dtype);
-hid_t mem_type(Dtype dtype);
+struct H5TypeIds {
+  hid_t file;
+  hid_t mem;
+};
+H5TypeIds h5_types(Dtype dtype);
+inline hid_t file_type(Dtype dtype) { return h5_types(dtype).file; }
+inline hid_t mem_type(Dtype dtype) { return h5_types(dtype).mem; }
 template <typename T>
 hid_t mem_type_of() {
   return mem_type(dtype_of<T>());
