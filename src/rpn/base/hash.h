@@ -1,5 +1,9 @@
 #pragma once
 // Hashing: a fast 64-bit FNV-1a for determinism pins, SHA-256 for provenance of files.
+//
+// FNV-1a stays hand-written on purpose: it is a few lines, constexpr (names hash at compile
+// time), and its values are pinned by determinism tests, so it must never change with a library
+// version. SHA-256 comes from libcrypto (hash.cc).
 
 #include <cstdint>
 #include <filesystem>
