@@ -1,17 +1,16 @@
 #pragma once
-// Animated GIF (GIF89a) output with our own LZW encoder, and a decoder for tests and golden checks.
+// Animated GIF (GIF89a) output and a decoder for tests and golden checks, both through giflib
+// (docs/decisions.md V-11); the palette is ours (V-2, gif_palette.h).
 //
 // Layout written: header "GIF89a", logical screen = frame size, one global colour table of 256
 // entries, the Netscape 2.0 looping block, then per frame a graphic control extension (delay,
 // no transparency, disposal "none") and one full-size, non-interlaced image with LZW minimum code
-// size 8; trailer 0x3B.
+// size 8 (giflib's LZW); trailer 0x3B.
 //
-// Palette (deterministic, docs/data-format.md): when all frames together use at most 256 distinct
-// colours the palette is exactly those colours in ascending 0xRRGGBB order (lossless, the usual
-// case for grid renders and labels); otherwise a median cut of all frames' colours (a 15-bit
-// histogram split at the pixel median of the longest axis of the most populated box, up to 256
-// boxes, each entry its box's mean colour), each pixel mapped to the entry nearest its bin's
-// mean, no dithering. (A fixed colour cube, used before, shifted the kitchen's greys and browns.)
+// Palette (deterministic): when all frames together use at most 256 distinct colours the palette
+// is exactly those colours in ascending 0xRRGGBB order (lossless, the usual case for grid renders
+// and labels); otherwise a median cut of all frames' colours, each pixel mapped to the entry
+// nearest its bin's mean, no dithering.
 
 #include <filesystem>
 #include <string>
@@ -62,8 +61,9 @@ struct GifAnimation {
   int loop_count = -1;         // the Netscape loop count, -1 when the block is absent
 };
 
-// A strict decoder for GIF87a/89a: global/local colour tables, transparency, non-interlaced and
-// interlaced images. Errors name the problem (bad signature, truncated data, bad LZW code).
+// A decoder for GIF87a/89a (giflib): global/local colour tables, transparency, non-interlaced and
+// interlaced images. Errors name the problem (giflib's message for a bad signature, truncated
+// data or a bad LZW code; ours for a frame outside the screen or a bad colour index).
 Result<GifAnimation> decode_gif(std::string_view bytes);
 Result<GifAnimation> read_gif(const std::filesystem::path& path);
 
