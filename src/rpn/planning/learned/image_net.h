@@ -16,6 +16,9 @@
 //   - pooled reachable: the per-entity encoder of every entity with an all-Null focus is computed
 //     once per observation; a query recomputes only the entities its focus mentions.
 // Convolutions are im2col + a blocked matrix product (kernels.h).
+// Kept beside libtorch on purpose (speed, E-14): planning calls the networks at batch size 1, where
+// libtorch's per-op dispatch dominates. Weights are read in image_net_weights.cc, the evaluator is
+// image_net.cc.
 
 #include <cstdint>
 #include <memory>
@@ -32,6 +35,8 @@
 #include "rpn/symbolic/goal.h"
 
 namespace rpn::planning::learned {
+
+inline constexpr int kImageCrop = 24;  // crop side (pixels)
 
 // One 3x3 / stride 1 / pad 1 convolution as a matrix: wt is (9 Cin x Cout), row (ky*3+kx)*Cin+ci.
 struct ConvLayer {
