@@ -47,53 +47,31 @@ struct TrialRecord {
   EpisodeResult episode;
 };
 
-}  // namespace
-
-Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_env,
-                            const PlannerFactory& make_planner) {
-  RPN_RETURN_IF_ERROR(options.validate());
-  const Stopwatch wall;
-  const double cpu0 = process_cpu_seconds();
-
-  // One env and one planner per worker; build them all up front so factory errors surface here.
-  std::vector<std::unique_ptr<envs::Env>> envs;
-  std::vector<std::unique_ptr<planning::Planner>> planners;
-  for (int w = 0; w < options.workers; ++w) {
-    auto e = make_env();
-    if (!e.ok()) return e.error();
-    RPN_RETURN_IF_ERROR((*e)->set_freeze_distractors(options.freeze_distractors));
-    auto p = make_planner();
-    if (!p.ok()) return p.error();
-    envs.push_back(std::move(*e));
-    planners.push_back(std::move(*p));
-  }
-  EvalReport report;
-  report.task = envs[0]->task().name;
-  report.planner = std::string(planners[0]->name());
-  report.options = options;
-  report.max_planner_calls =
-      options.max_planner_calls > 0 ? options.max_planner_calls : envs[0]->task().max_planner_calls;
-
-  // Trials in a fixed order (seed-major); workers take the next index from a counter and write
-  // their record into its slot, so the aggregate does not depend on scheduling.
+// Runs every trial, in a fixed order (seed-major): workers take the next index from a counter
+// and write their record into its slot, so the records do not depend on scheduling. Errors: the
+// first failing trial in that order.
+Result<std::vector<TrialRecord>> run_trials(
+    const EvalOptions& options, std::vector<std::unique_ptr<envs::Env>>& envs,
+    std::vector<std::unique_ptr<planning::Planner>>& planners, const std::string& task,
+    int max_planner_calls) {
   const int64_t total = static_cast<int64_t>(options.seeds) * options.trials;
   std::vector<TrialRecord> records(static_cast<size_t>(total));
   std::atomic<int64_t> next{0};
   std::mutex error_mu;
   std::optional<Error> first_error;
   int64_t first_error_index = total;
-  Progress progress("eval " + report.task, total, !options.progress);
+  Progress progress("eval " + task, total, !options.progress);
 
   auto work = [&](int w) {
     envs::Env& env = *envs[static_cast<size_t>(w)];
     planning::Planner& planner = *planners[static_cast<size_t>(w)];
     EpisodeOptions eo;
-    eo.max_planner_calls = report.max_planner_calls;
+    eo.max_planner_calls = max_planner_calls;
     for (int64_t i = next.fetch_add(1); i < total; i = next.fetch_add(1)) {
       const uint64_t seed = options.first_seed + static_cast<uint64_t>(i / options.trials);
       const auto trial = static_cast<uint64_t>(i % options.trials);
       const uint64_t base = derive_seed(seed, "eval", trial);
-      // An expert-solvable instance (G3), left reset at its initial state.
+      // An expert-solvable instance (D-4), left reset at its initial state.
       auto inst = envs::draw_solvable(env, base, options.max_expert_tries);
       if (!inst.ok()) {
         std::lock_guard<std::mutex> lock(error_mu);
@@ -121,8 +99,12 @@ Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_e
   }
   progress.finish();
   if (first_error) return *first_error;
+  return records;
+}
 
-  // Aggregate per seed, then mean and standard error over the seeds.
+// Aggregates per seed, then mean and standard error over the seeds, into `report`.
+void aggregate(const EvalOptions& options, const std::vector<TrialRecord>& records,
+               EvalReport& report) {
   std::vector<double> latencies;
   Hasher hasher;
   int64_t success_actions = 0, successes = 0;
@@ -182,6 +164,38 @@ Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_e
   report.latency_p50_ms = percentile(latencies, 0.50);
   report.latency_p99_ms = percentile(latencies, 0.99);
   report.outcomes_hash = hasher.hex();
+}
+
+}  // namespace
+
+Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_env,
+                            const PlannerFactory& make_planner) {
+  RPN_RETURN_IF_ERROR(options.validate());
+  const Stopwatch wall;
+  const double cpu0 = process_cpu_seconds();
+
+  // One env and one planner per worker; build them all up front so factory errors surface here.
+  std::vector<std::unique_ptr<envs::Env>> envs;
+  std::vector<std::unique_ptr<planning::Planner>> planners;
+  for (int w = 0; w < options.workers; ++w) {
+    auto e = make_env();
+    if (!e.ok()) return e.error();
+    RPN_RETURN_IF_ERROR((*e)->set_freeze_distractors(options.freeze_distractors));
+    auto p = make_planner();
+    if (!p.ok()) return p.error();
+    envs.push_back(std::move(*e));
+    planners.push_back(std::move(*p));
+  }
+  EvalReport report;
+  report.task = envs[0]->task().name;
+  report.planner = std::string(planners[0]->name());
+  report.options = options;
+  report.max_planner_calls =
+      options.max_planner_calls > 0 ? options.max_planner_calls : envs[0]->task().max_planner_calls;
+
+  auto records = run_trials(options, envs, planners, report.task, report.max_planner_calls);
+  if (!records.ok()) return records.error();
+  aggregate(options, *records, report);
   report.wall_seconds = wall.seconds();
   report.cpu_seconds = process_cpu_seconds() - cpu0;
   return report;

@@ -136,6 +136,48 @@ std::optional<std::string> find_tensor(const std::vector<NamedTensors>& groups,
   return std::nullopt;
 }
 
+// The optimizer state of a checkpoint: {step, exp_avg, exp_avg_sq}.
+Result<OptimizerState> read_optimizer_state(const c10::IValue& opt) {
+  if (!opt.isGenericDict()) return Error{"optimizer state is not a dict"};
+  const GenericDict od = opt.toGenericDict();
+  auto step = od.find(std::string("step"));
+  auto m1 = od.find(std::string("exp_avg"));
+  auto m2 = od.find(std::string("exp_avg_sq"));
+  if (step == od.end() || !step->value().isInt() || m1 == od.end() || m2 == od.end()) {
+    return Error{"optimizer state is incomplete"};
+  }
+  OptimizerState os;
+  os.step = step->value().toInt();
+  if (os.step < 0) return Error{fmt::format("optimizer step {} is negative", os.step)};
+  auto a = read_tensor_dict(m1->value(), "exp_avg");
+  auto b = read_tensor_dict(m2->value(), "exp_avg_sq");
+  if (!a.ok()) return a.error();
+  if (!b.ok()) return b.error();
+  os.exp_avg = std::move(*a);
+  os.exp_avg_sq = std::move(*b);
+  return os;
+}
+
+// Copies the state dict into the net's parameters: exactly the model's names and shapes.
+Status copy_parameters(const std::map<std::string, torch::Tensor>& sd, PlannerNet& net) {
+  torch::NoGradGuard no_grad;
+  size_t matched = 0;
+  for (auto& p : net->named_parameters()) {
+    auto it = sd.find(p.key());
+    if (it == sd.end()) return Error{fmt::format("parameter '{}' is missing", p.key())};
+    if (it->second.sizes() != p.value().sizes() || it->second.scalar_type() != torch::kFloat32) {
+      return Error{fmt::format("parameter '{}' has shape {}, the model needs {}", p.key(),
+                               shape_text(it->second.sizes()), shape_text(p.value().sizes()))};
+    }
+    p.value().copy_(it->second);
+    ++matched;
+  }
+  if (matched != sd.size()) {
+    return Error{fmt::format("state_dict has {} parameters, the model has {}", sd.size(), matched)};
+  }
+  return ok_status();
+}
+
 }  // namespace
 
 nlohmann::json CheckpointMeta::to_json() const {
@@ -232,32 +274,16 @@ Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,
   if (!sd.ok()) return fail(sd.error().message);
   std::optional<OptimizerState> optimizer;
   if (const auto opt = get("optimizer"); opt.has_value()) {
-    if (!opt->isGenericDict()) return fail("optimizer state is not a dict");
-    const GenericDict od = opt->toGenericDict();
-    auto step = od.find(std::string("step"));
-    auto m1 = od.find(std::string("exp_avg"));
-    auto m2 = od.find(std::string("exp_avg_sq"));
-    if (step == od.end() || !step->value().isInt() || m1 == od.end() || m2 == od.end()) {
-      return fail("optimizer state is incomplete");
-    }
-    OptimizerState os;
-    os.step = step->value().toInt();
-    if (os.step < 0) return fail(fmt::format("optimizer step {} is negative", os.step));
-    auto a = read_tensor_dict(m1->value(), "exp_avg");
-    auto b = read_tensor_dict(m2->value(), "exp_avg_sq");
-    if (!a.ok()) return fail(a.error().message);
-    if (!b.ok()) return fail(b.error().message);
-    os.exp_avg = std::move(*a);
-    os.exp_avg_sq = std::move(*b);
-    optimizer = std::move(os);
+    auto os = read_optimizer_state(*opt);
+    if (!os.ok()) return fail(os.error().message);
+    optimizer = std::move(*os);
   }
   const std::vector<NamedTensors> groups = {
       {&*sd, "parameter"},
       {optimizer ? &optimizer->exp_avg : nullptr, "exp_avg"},
       {optimizer ? &optimizer->exp_avg_sq : nullptr, "exp_avg_sq"}};
-  if (auto name = find_tensor(groups, [](const torch::Tensor& t) {
-        return t.scalar_type() != torch::kFloat32;
-      })) {
+  if (auto name = find_tensor(
+          groups, [](const torch::Tensor& t) { return t.scalar_type() != torch::kFloat32; })) {
     return fail(*name + " is not float32");
   }
 
@@ -266,11 +292,12 @@ Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,
   if (version->toInt() >= 2) {
     const auto stored = get("checksum");
     if (!stored || !stored->isString()) return fail("no checksum (corrupt file)");
-    const std::string want = content_checksum(meta_value->toStringRef(), *sd,
-                                              optimizer ? &*optimizer : nullptr);
+    const std::string want =
+        content_checksum(meta_value->toStringRef(), *sd, optimizer ? &*optimizer : nullptr);
     if (stored->toStringRef() != want) {
-      return fail("checksum mismatch: the file is corrupt (its content differs from what was "
-                  "written)");
+      return fail(
+          "checksum mismatch: the file is corrupt (its content differs from what was "
+          "written)");
     }
   } else {
     std::fprintf(stderr,
@@ -279,9 +306,8 @@ Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,
                  path.string().c_str());
   }
   // Finite values only (a checksum does not catch NaN written by a diverged run).
-  if (auto name = find_tensor(groups, [](const torch::Tensor& t) {
-        return !torch::isfinite(t).all().item<bool>();
-      })) {
+  if (auto name = find_tensor(
+          groups, [](const torch::Tensor& t) { return !torch::isfinite(t).all().item<bool>(); })) {
     return fail(*name + " holds NaN or infinite values");
   }
 
@@ -303,23 +329,8 @@ Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,
   LoadedModel out;
   out.meta = *meta;
   out.net = make_planner_net(meta->model, std::nullopt);
-  {
-    torch::NoGradGuard no_grad;
-    size_t matched = 0;
-    for (auto& p : out.net->named_parameters()) {
-      auto it = sd->find(p.key());
-      if (it == sd->end()) return fail(fmt::format("parameter '{}' is missing", p.key()));
-      if (it->second.sizes() != p.value().sizes() || it->second.scalar_type() != torch::kFloat32) {
-        return fail(fmt::format("parameter '{}' has shape {}, the model needs {}", p.key(),
-                                shape_text(it->second.sizes()), shape_text(p.value().sizes())));
-      }
-      p.value().copy_(it->second);
-      ++matched;
-    }
-    if (matched != sd->size()) {
-      return fail(
-          fmt::format("state_dict has {} parameters, the model has {}", sd->size(), matched));
-    }
+  if (Status copied = copy_parameters(*sd, out.net); !copied.ok()) {
+    return fail(copied.error().message);
   }
 
   out.optimizer = std::move(optimizer);  // resume only

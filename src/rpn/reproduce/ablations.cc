@@ -104,6 +104,12 @@ std::string run_dir(const AblationSetting& s, const std::string& kind, uint64_t 
 }
 std::string d_of(const std::string& task) { return task.substr(task.size() - 1); }  // "6"
 
+// The tables of the settings finished so far (Ablations::write).
+struct AblationTables {
+  nlohmann::json settings = nlohmann::json::array();  // ablations.json "settings"
+  viz::HtmlTable success, breakdown, last;            // success, D=6 breakdown, last epochs
+};
+
 class Ablations {
  public:
   Ablations(const envs::TaskRegistry& registry, const AblationOptions& o, PaperGrid paper)
@@ -119,6 +125,10 @@ class Ablations {
   Status run_setting(const AblationSetting& s);
   Result<json> eval(const std::string& name, const fs::path& out, const std::string& task,
                     const std::string& kind, const json& model, const AblationSetting& s);
+  Result<AblationTables> tables() const;
+  Status setting_rows(const AblationSetting& s, AblationTables& t) const;
+  void paper_rows(viz::HtmlTable& success) const;
+  viz::HtmlTable last_epochs_table() const;
   Status write(double seconds, AblationResult& result);
 
   const envs::TaskRegistry& registry_;
@@ -267,65 +277,79 @@ void success_by_d_figure(viz::HtmlReport& report, const json& settings) {
   report.end_row();
 }
 
-Status Ablations::write(double seconds, AblationResult& result) {
-  json settings = json::array();
-  viz::HtmlTable success{"Success (%): mean ± s.e. over training seeds [min-max]", {}, {}};
-  success.header = {"setting", "planner"};
+// The settings' JSON and the success and D=6 breakdown tables (a row per setting and planner),
+// then the paper's success rows and the last-epochs table.
+Result<AblationTables> Ablations::tables() const {
+  AblationTables t;
+  t.success = {"Success (%): mean ± s.e. over training seeds [min-max]", {}, {}};
+  t.success.header = {"setting", "planner"};
   for (const auto& task : eval_tasks()) {
-    success.header.push_back("D=" + d_of(task) + (task == kTrainTask ? " (train)" : ""));
+    t.success.header.push_back("D=" + d_of(task) + (task == kTrainTask ? " (train)" : ""));
   }
-  viz::HtmlTable breakdown{"DoorKey D=6 error breakdown (% of episodes, mean over training seeds)",
-                           breakdown_header(breakdown_keys()), {}};
-  breakdown.header[0] = "setting";
-  breakdown.header.insert(breakdown.header.begin() + 1, "planner");
+  t.breakdown = {"DoorKey D=6 error breakdown (% of episodes, mean over training seeds)",
+                 breakdown_header(breakdown_keys()),
+                 {}};
+  t.breakdown.header[0] = "setting";
+  t.breakdown.header.insert(t.breakdown.header.begin() + 1, "planner");
   for (const auto& s : ablation_settings()) {
     if (std::find(done_.begin(), done_.end(), s.name) == done_.end()) continue;
-    json js = {{"name", s.name},
-               {"description", s.description},
-               {"switches",
-                {{"freeze_distractors", s.freeze_distractors},
-                 {"tasks", s.tasks},
-                 {"preimage_loss", s.reference_loss ? "reference" : "masked"},
-                 {"dummy_dependency_rows", s.dummy_rows},
-                 {"tie_break", s.tie_break ? "networkx" : "lowest"},
-                 {"serialization", s.reference_serialization ? "reference" : "paper"}}}};
-    for (const auto& kind : kinds()) {
-      std::vector<std::string> row = {s.name, planner_title(kind)};
-      json jk = json::object();
-      for (const auto& task : eval_tasks()) {
-        std::vector<double> per_seed;
-        for (const auto& e : evals_.at(s.name).at(kind).at(task)) {
-          auto c = percent_of(e.value("success_rate", json()), e.value("path", task));
-          if (!c.ok()) return c.error();
-          per_seed.push_back(c->mean);
-        }
-        const MeanSe m = mean_se(per_seed);
-        const auto [lo, hi] = std::minmax_element(per_seed.begin(), per_seed.end());
-        jk["tasks"][task] = {
-            {"per_seed", per_seed}, {"mean", m.mean}, {"se", m.se}, {"min", *lo}, {"max", *hi}};
-        row.push_back(fmt::format("{} [{:.1f}-{:.1f}]", pm({m.mean, m.se}), *lo, *hi));
-      }
-      success.rows.push_back(row);
-      // D=6 breakdown: each category's mean over the training seeds.
-      std::vector<std::string> brow = {s.name, planner_title(kind)};
-      const auto& d6 = evals_.at(s.name).at(kind).at(eval_tasks().back());
-      for (size_t c = 0; c < breakdown_keys().size(); ++c) {
-        std::vector<double> v;
-        for (const auto& e : d6) {
-          auto cells = breakdown_cells(e, breakdown_keys(), e.value("path", "d6"));
-          if (!cells.ok()) return cells.error();
-          v.push_back((*cells)[c].mean);
-        }
-        const MeanSe m = mean_se(v);
-        jk["d6_breakdown"][breakdown_keys()[c]] = {{"mean", m.mean}, {"se", m.se}};
-        brow.push_back(pm({m.mean, m.se}));
-      }
-      breakdown.rows.push_back(brow);
-      js["planners"][kind] = jk;
-    }
-    settings.push_back(js);
+    RPN_RETURN_IF_ERROR(setting_rows(s, t));
   }
-  // The paper's DoorKey numbers for reference.
+  paper_rows(t.success);
+  t.last = last_epochs_table();
+  return t;
+}
+
+Status Ablations::setting_rows(const AblationSetting& s, AblationTables& t) const {
+  json js = {{"name", s.name},
+             {"description", s.description},
+             {"switches",
+              {{"freeze_distractors", s.freeze_distractors},
+               {"tasks", s.tasks},
+               {"preimage_loss", s.reference_loss ? "reference" : "masked"},
+               {"dummy_dependency_rows", s.dummy_rows},
+               {"tie_break", s.tie_break ? "networkx" : "lowest"},
+               {"serialization", s.reference_serialization ? "reference" : "paper"}}}};
+  for (const auto& kind : kinds()) {
+    std::vector<std::string> row = {s.name, planner_title(kind)};
+    json jk = json::object();
+    for (const auto& task : eval_tasks()) {
+      std::vector<double> per_seed;
+      for (const auto& e : evals_.at(s.name).at(kind).at(task)) {
+        auto c = percent_of(e.value("success_rate", json()), e.value("path", task));
+        if (!c.ok()) return c.error();
+        per_seed.push_back(c->mean);
+      }
+      const MeanSe m = mean_se(per_seed);
+      const auto [lo, hi] = std::minmax_element(per_seed.begin(), per_seed.end());
+      jk["tasks"][task] = {
+          {"per_seed", per_seed}, {"mean", m.mean}, {"se", m.se}, {"min", *lo}, {"max", *hi}};
+      row.push_back(fmt::format("{} [{:.1f}-{:.1f}]", pm({m.mean, m.se}), *lo, *hi));
+    }
+    t.success.rows.push_back(row);
+    // D=6 breakdown: each category's mean over the training seeds.
+    std::vector<std::string> brow = {s.name, planner_title(kind)};
+    const auto& d6 = evals_.at(s.name).at(kind).at(eval_tasks().back());
+    for (size_t c = 0; c < breakdown_keys().size(); ++c) {
+      std::vector<double> v;
+      for (const auto& e : d6) {
+        auto cells = breakdown_cells(e, breakdown_keys(), e.value("path", "d6"));
+        if (!cells.ok()) return cells.error();
+        v.push_back((*cells)[c].mean);
+      }
+      const MeanSe m = mean_se(v);
+      jk["d6_breakdown"][breakdown_keys()[c]] = {{"mean", m.mean}, {"se", m.se}};
+      brow.push_back(pm({m.mean, m.se}));
+    }
+    t.breakdown.rows.push_back(brow);
+    js["planners"][kind] = jk;
+  }
+  t.settings.push_back(js);
+  return ok_status();
+}
+
+// The paper's DoorKey numbers for reference.
+void Ablations::paper_rows(viz::HtmlTable& success) const {
   for (const auto& kind : kinds()) {
     std::vector<std::string> row = {"paper", planner_title(kind)};
     for (const auto& task : eval_tasks()) {
@@ -338,6 +362,9 @@ Status Ablations::write(double seconds, AblationResult& result) {
     }
     success.rows.push_back(row);
   }
+}
+
+viz::HtmlTable Ablations::last_epochs_table() const {
   viz::HtmlTable last{"RPN over its last epochs (training seed " + std::to_string(b_.seed) +
                           "): success (%), mean ± s.e. over evaluation seeds",
                       {"setting", "epoch"},
@@ -352,6 +379,16 @@ Status Ablations::write(double seconds, AblationResult& result) {
     }
     last.rows.push_back(row);
   }
+  return last;
+}
+
+Status Ablations::write(double seconds, AblationResult& result) {
+  auto tables = this->tables();
+  if (!tables.ok()) return tables.error();
+  const json& settings = tables->settings;
+  const viz::HtmlTable& success = tables->success;
+  const viz::HtmlTable& breakdown = tables->breakdown;
+  const viz::HtmlTable& last = tables->last;
 
   std::vector<uint64_t> train_seeds, eval_seeds;
   for (int t = 0; t < o_.train_seeds; ++t) train_seeds.push_back(b_.seed + static_cast<uint64_t>(t));

@@ -246,10 +246,10 @@ SharedHeap::~SharedHeap() {
   mallopt(M_ARENA_MAX, static_cast<int>(8 * cores));
 }
 
-Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& inputs) {
-  RPN_RETURN_IF_ERROR(options.validate());
-  tune_allocator_for_training();
-  torch::set_num_threads(options.threads);
+namespace {
+
+// Both step stores are non-empty and of the inputs' domain sizes.
+Status check_inputs(const TrainInputs& inputs) {
   if (!inputs.train || inputs.train->num_episodes() == 0) {
     return Error{"training data: no episodes"};
   }
@@ -261,6 +261,220 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
                                s == inputs.train.get() ? "training" : "validation")};
     }
   }
+  return ok_status();
+}
+
+// The model config: defaults for the kind and sizes, optional hidden widths.
+Result<models::ModelConfig> training_config(const TrainOptions& options, const TrainInputs& inputs,
+                                            const std::vector<int64_t>& observation_shape) {
+  auto config =
+      models::default_model_config(options.kind, inputs.domain, inputs.task, inputs.num_objects,
+                                   inputs.num_entities, inputs.num_predicates, observation_shape);
+  if (auto st = config.validate(); !st.ok()) return Error{"training data: " + st.error().message};
+  if (options.goal_null_input) config.goal_null_input = *options.goal_null_input;
+  if (options.freeze_encoder_after > 0 &&
+      config.observation_kind() != models::ObservationKind::kImages) {
+    return Error{fmt::format("--freeze-encoder-after: a {} model has no image encoder to freeze",
+                             inputs.domain)};
+  }
+  if (!options.hidden.empty()) {
+    config.hidden = options.hidden;
+    if (auto st = config.validate(); !st.ok()) return Error{"--hidden: " + st.error().message};
+  }
+  return config;
+}
+
+// Whether the checkpoint of epoch start_epoch in `dir` continues this run: the same model, data,
+// seed, batch size, learning rate, sampler and loss form, and a freeze that has not taken effect
+// differently.
+Status check_resumable(const models::LoadedModel& loaded, const models::ModelConfig& config,
+                       const TrainOptions& options, const TrainInputs& inputs, const fs::path& dir,
+                       int start_epoch) {
+  const auto& m = loaded.meta;
+  if (m.model.to_json() != config.to_json()) {
+    return Error{fmt::format("--resume: {} holds a different model config", dir.string())};
+  }
+  if (m.data_sha256 != inputs.train_sha256 || m.val_sha256 != inputs.val_sha256) {
+    return Error{fmt::format("--resume: {} was trained on different data files", dir.string())};
+  }
+  const auto& t = m.train;
+  if (t.value("seed", uint64_t{0}) != options.seed ||
+      t.value("batch_size", 0) != options.batch_size || t.value("lr", 0.0) != options.lr) {
+    return Error{
+        fmt::format("--resume: {} used another seed, batch size or learning rate", dir.string())};
+  }
+  if (t.value("sampler", std::string("auto")) != sampler_name(options.sampler)) {
+    return Error{fmt::format("--resume: {} used another sampler", dir.string())};
+  }
+  if (t.value("preimage_loss", std::string("masked")) !=
+          preimage_loss_name(options.preimage_loss) ||
+      t.value("dummy_dependency_rows", false) != options.dummy_dependency_rows) {
+    return Error{
+        fmt::format("--resume: {} used another loss form or dependency rows", dir.string())};
+  }
+  // The freeze epoch may change while it has not taken effect in the epochs done (T-13): a run
+  // extended with a freeze, or with a later one, equals one trained so from the start.
+  const int old_freeze = t.value("freeze_encoder_after", 0);
+  const bool old_took_effect = old_freeze > 0 && old_freeze < start_epoch;
+  const bool new_takes_effect =
+      options.freeze_encoder_after > 0 && options.freeze_encoder_after < start_epoch;
+  if ((old_took_effect || new_takes_effect) && old_freeze != options.freeze_encoder_after) {
+    return Error{
+        fmt::format("--resume: {} froze its encoder after epoch {}, not {}, in the epochs it holds",
+                    dir.string(), old_freeze, options.freeze_encoder_after)};
+  }
+  // Likewise the frozen epochs' learning rate (T-16): fixed once a frozen epoch is done.
+  const double old_frozen_lr = t.value("frozen_lr", 0.0);
+  if (old_took_effect && old_frozen_lr != options.frozen_lr) {
+    return Error{fmt::format("--resume: {} trained its frozen epochs with --frozen-lr {}, not {}",
+                             dir.string(), old_frozen_lr, options.frozen_lr)};
+  }
+  if (!loaded.optimizer.has_value()) {
+    return Error{fmt::format("--resume: epoch_{}.pt has no optimizer state", start_epoch)};
+  }
+  return ok_status();
+}
+
+// Where a run starts: epoch 0, or the checkpoint it resumes from.
+struct RunStart {
+  int start_epoch = 0;
+  std::optional<models::LoadedModel> resumed;
+};
+
+// The run directory: fresh, cleared of an earlier run's files (--force) or resumed (--resume).
+Result<RunStart> prepare_run_dir(const TrainOptions& options, const TrainInputs& inputs,
+                                 const models::ModelConfig& config) {
+  const fs::path& dir = options.out;
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(dir, ec)) && !fs::is_directory(dir, ec)) {
+    return Error{fmt::format("--out {}: exists and is not a directory", dir.string())};
+  }
+  const bool exists = fs::exists(dir, ec) && !fs::is_empty(dir, ec);
+  RunStart run;
+  int& start_epoch = run.start_epoch;
+  std::optional<models::LoadedModel>& resumed = run.resumed;
+  int last_epoch = 0;
+  if (exists && options.resume) {
+    last_epoch = last_epoch_checkpoint(dir);
+    if (last_epoch == 0) {
+      return Error{fmt::format("--resume: no epoch_<n>.pt checkpoint in {}", dir.string())};
+    }
+    start_epoch = options.resume_from > 0 ? options.resume_from : last_epoch;
+    if (!fs::exists(dir / fmt::format("epoch_{}.pt", start_epoch))) {
+      return Error{fmt::format("--resume-from {}: no epoch_{}.pt in {}", start_epoch, start_epoch,
+                               dir.string())};
+    }
+    auto loaded = models::load_checkpoint(dir / fmt::format("epoch_{}.pt", start_epoch));
+    if (!loaded.ok()) return loaded.error();
+    RPN_RETURN_IF_ERROR(check_resumable(*loaded, config, options, inputs, dir, start_epoch));
+    resumed = std::move(*loaded);
+    if (start_epoch < last_epoch) RPN_RETURN_IF_ERROR(discard_epochs_after(dir, *resumed));
+  } else if (exists && !options.force) {
+    return Error{fmt::format(
+        "--out {}: the run directory exists (use --force to replace it or --resume to continue)",
+        dir.string())};
+  } else if (options.resume) {
+    return Error{fmt::format("--resume: nothing to resume in {}", dir.string())};
+  } else if (exists) {
+    RPN_RETURN_IF_ERROR(clear_owned_directory(dir, is_run_file));
+  }
+  fs::create_directories(dir, ec);
+  if (ec) return Error{fmt::format("--out {}: cannot create: {}", dir.string(), ec.message())};
+  return run;
+}
+
+// The frozen encoder's embeddings of every crop row of the training set, (R x D).
+Result<torch::Tensor> encode_feature_table(const TrainOptions& options, models::PlannerNet& net,
+                                           const models::SampleSet& train_set) {
+  const int64_t rows = train_set.store().num_crops();
+  Progress progress(fmt::format("{}{}encoding {} crops for the frozen epochs", options.label,
+                                options.label.empty() ? "" : " ", rows),
+                    rows, options.quiet);
+  int64_t shown = 0;
+  auto table = models::encode_all_crops(*net, train_set.store(), 1024, [&](int64_t done, int64_t) {
+    progress.advance(done - shown);
+    shown = done;
+  });
+  if (!table.ok()) return table.error();
+  progress.finish();
+  return std::move(*table);
+}
+
+// One training epoch: a fresh permutation per epoch; batch b seeded by (seed, epoch, b).
+Result<PassResult> train_pass(const TrainOptions& options, const models::SampleSet& train_set,
+                              Sampler sampler, int epoch, models::PlannerNet& net,
+                              FlatAdam& optimizer, torch::Tensor& feature_table) {
+  PassResult tr;
+  std::vector<int64_t> order = epoch_order(train_set, sampler, options.seed, epoch);
+  net->train();
+  // T-13: from epoch K + 1 on, the encoder neither gets a gradient (its backward is skipped)
+  // nor an update.
+  const bool frozen = options.freeze_encoder_after > 0 && epoch > options.freeze_encoder_after;
+  for (auto& p : net->named_parameters()) {
+    if (p.key().rfind("encoder.", 0) == 0) p.value().set_requires_grad(!frozen);
+  }
+  optimizer.set_frozen("encoder.", frozen);
+  optimizer.set_lr(frozen && options.frozen_lr > 0 ? options.frozen_lr : options.lr);
+  const Stopwatch wall;
+  const double cpu0 = process_cpu_seconds();
+  if (frozen && options.frozen_feature_table && train_set.store().images() &&
+      !feature_table.defined()) {
+    auto table = encode_feature_table(options, net, train_set);
+    if (!table.ok()) return table.error();
+    feature_table = std::move(*table);
+  }
+  models::BatchLoader loader(train_set, std::move(order), options.batch_size,
+                             derive_seed(options.seed, "train", static_cast<uint64_t>(epoch)),
+                             options.workers);
+  Progress progress(fmt::format("{}{}epoch {}/{}", options.label, options.label.empty() ? "" : " ",
+                                epoch, options.epochs),
+                    loader.num_batches(), options.quiet);
+  while (auto batch = loader.next()) {
+    if (frozen && feature_table.defined()) {
+      batch->crop_embeddings = feature_table.index_select(0, batch->crop_rows);  // (U x D)
+    }
+    auto out = net->forward(*batch);
+    auto losses = compute_losses(out, *batch, options.preimage_loss);
+    optimizer.zero_grad();
+    losses.total.backward();
+    optimizer.step();
+    tr.metrics.add(out, *batch, losses);
+    ++tr.steps;
+    progress.advance();
+  }
+  RPN_RETURN_IF_ERROR(loader.status());
+  progress.finish();
+  tr.seconds = wall.seconds();
+  tr.cpu_seconds = process_cpu_seconds() - cpu0;
+  return tr;
+}
+
+// Validation on the held-out file, every epoch, with the same draws each time.
+Result<PassResult> validate_pass(const TrainOptions& options, const models::SampleSet& val_set,
+                                 const std::vector<int64_t>& val_order, models::PlannerNet& net) {
+  PassResult va;
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const Stopwatch wall;
+  models::BatchLoader loader(val_set, val_order, options.batch_size,
+                             derive_seed(options.seed, "val", 0), options.workers);
+  while (auto batch = loader.next()) {
+    auto out = net->forward(*batch);
+    va.metrics.add(out, *batch, compute_losses(out, *batch, options.preimage_loss));
+    ++va.steps;
+  }
+  RPN_RETURN_IF_ERROR(loader.status());
+  va.seconds = wall.seconds();
+  return va;
+}
+
+}  // namespace
+
+Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& inputs) {
+  RPN_RETURN_IF_ERROR(options.validate());
+  tune_allocator_for_training();
+  torch::set_num_threads(options.threads);
+  RPN_RETURN_IF_ERROR(check_inputs(inputs));
 
   // Samples of both files. Image batches carry only the crop table (PlannerNet::encode encodes
   // each distinct crop once).
@@ -275,100 +489,15 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
   }
   const Sampler sampler = resolve_sampler(options.sampler, inputs.train->images());
 
-  // The model config: defaults for the kind and sizes, optional hidden widths.
-  auto config = models::default_model_config(options.kind, inputs.domain, inputs.task,
-                                             inputs.num_objects, inputs.num_entities,
-                                             inputs.num_predicates, train_set->observation_shape());
-  if (auto st = config.validate(); !st.ok()) return Error{"training data: " + st.error().message};
-  if (options.goal_null_input) config.goal_null_input = *options.goal_null_input;
-  if (options.freeze_encoder_after > 0 &&
-      config.observation_kind() != models::ObservationKind::kImages) {
-    return Error{fmt::format("--freeze-encoder-after: a {} model has no image encoder to freeze",
-                             inputs.domain)};
-  }
-  if (!options.hidden.empty()) {
-    config.hidden = options.hidden;
-    if (auto st = config.validate(); !st.ok()) return Error{"--hidden: " + st.error().message};
-  }
+  auto configured = training_config(options, inputs, train_set->observation_shape());
+  if (!configured.ok()) return configured.error();
+  const models::ModelConfig& config = *configured;
 
-  // The run directory: fresh, cleared of an earlier run's files (--force) or resumed (--resume).
+  auto run = prepare_run_dir(options, inputs, *configured);
+  if (!run.ok()) return run.error();
   const fs::path& dir = options.out;
-  std::error_code ec;
-  if (fs::exists(fs::symlink_status(dir, ec)) && !fs::is_directory(dir, ec)) {
-    return Error{fmt::format("--out {}: exists and is not a directory", dir.string())};
-  }
-  const bool exists = fs::exists(dir, ec) && !fs::is_empty(dir, ec);
-  int start_epoch = 0;
-  std::optional<models::LoadedModel> resumed;
-  int last_epoch = 0;
-  if (exists && options.resume) {
-    last_epoch = last_epoch_checkpoint(dir);
-    if (last_epoch == 0) {
-      return Error{fmt::format("--resume: no epoch_<n>.pt checkpoint in {}", dir.string())};
-    }
-    start_epoch = options.resume_from > 0 ? options.resume_from : last_epoch;
-    if (!fs::exists(dir / fmt::format("epoch_{}.pt", start_epoch))) {
-      return Error{fmt::format("--resume-from {}: no epoch_{}.pt in {}", start_epoch,
-                               start_epoch, dir.string())};
-    }
-    auto loaded = models::load_checkpoint(dir / fmt::format("epoch_{}.pt", start_epoch));
-    if (!loaded.ok()) return loaded.error();
-    const auto& m = loaded->meta;
-    if (m.model.to_json() != config.to_json()) {
-      return Error{fmt::format("--resume: {} holds a different model config", dir.string())};
-    }
-    if (m.data_sha256 != inputs.train_sha256 || m.val_sha256 != inputs.val_sha256) {
-      return Error{fmt::format("--resume: {} was trained on different data files", dir.string())};
-    }
-    const auto& t = m.train;
-    if (t.value("seed", uint64_t{0}) != options.seed ||
-        t.value("batch_size", 0) != options.batch_size || t.value("lr", 0.0) != options.lr) {
-      return Error{
-          fmt::format("--resume: {} used another seed, batch size or learning rate", dir.string())};
-    }
-    if (t.value("sampler", std::string("auto")) != sampler_name(options.sampler)) {
-      return Error{fmt::format("--resume: {} used another sampler", dir.string())};
-    }
-    if (t.value("preimage_loss", std::string("masked")) !=
-            preimage_loss_name(options.preimage_loss) ||
-        t.value("dummy_dependency_rows", false) != options.dummy_dependency_rows) {
-      return Error{fmt::format("--resume: {} used another loss form or dependency rows",
-                               dir.string())};
-    }
-    // The freeze epoch may change while it has not taken effect in the epochs done (T-13): a run
-    // extended with a freeze, or with a later one, equals one trained so from the start.
-    const int old_freeze = t.value("freeze_encoder_after", 0);
-    const bool old_took_effect = old_freeze > 0 && old_freeze < start_epoch;
-    const bool new_takes_effect =
-        options.freeze_encoder_after > 0 && options.freeze_encoder_after < start_epoch;
-    if ((old_took_effect || new_takes_effect) && old_freeze != options.freeze_encoder_after) {
-      return Error{fmt::format(
-          "--resume: {} froze its encoder after epoch {}, not {}, in the epochs it holds",
-          dir.string(), old_freeze, options.freeze_encoder_after)};
-    }
-    // Likewise the frozen epochs' learning rate (T-16): fixed once a frozen epoch is done.
-    const double old_frozen_lr = t.value("frozen_lr", 0.0);
-    if (old_took_effect && old_frozen_lr != options.frozen_lr) {
-      return Error{fmt::format(
-          "--resume: {} trained its frozen epochs with --frozen-lr {}, not {}", dir.string(),
-          old_frozen_lr, options.frozen_lr)};
-    }
-    if (!loaded->optimizer.has_value()) {
-      return Error{fmt::format("--resume: epoch_{}.pt has no optimizer state", start_epoch)};
-    }
-    resumed = std::move(*loaded);
-    if (start_epoch < last_epoch) RPN_RETURN_IF_ERROR(discard_epochs_after(dir, *resumed));
-  } else if (exists && !options.force) {
-    return Error{fmt::format(
-        "--out {}: the run directory exists (use --force to replace it or --resume to continue)",
-        dir.string())};
-  } else if (options.resume) {
-    return Error{fmt::format("--resume: nothing to resume in {}", dir.string())};
-  } else if (exists) {
-    RPN_RETURN_IF_ERROR(clear_owned_directory(dir, is_run_file));
-  }
-  fs::create_directories(dir, ec);
-  if (ec) return Error{fmt::format("--out {}: cannot create: {}", dir.string(), ec.message())};
+  const int start_epoch = run->start_epoch;
+  std::optional<models::LoadedModel>& resumed = run->resumed;
 
   // Model (libtorch default init from a derived seed) and optimizer.
   models::PlannerNet net = models::make_planner_net(config, derive_seed(options.seed, "init", 0));
@@ -409,78 +538,12 @@ Result<TrainReport> train_model(const TrainOptions& options, const TrainInputs& 
     ++ran;
 
     // Train: a fresh permutation per epoch; batch b seeded by (seed, epoch, b).
-    PassResult tr;
-    {
-      std::vector<int64_t> order = epoch_order(*train_set, sampler, options.seed, epoch);
-      net->train();
-      // T-13: from epoch K + 1 on, the encoder neither gets a gradient (its backward is skipped)
-      // nor an update.
-      const bool frozen = options.freeze_encoder_after > 0 && epoch > options.freeze_encoder_after;
-      for (auto& p : net->named_parameters()) {
-        if (p.key().rfind("encoder.", 0) == 0) p.value().set_requires_grad(!frozen);
-      }
-      optimizer.set_frozen("encoder.", frozen);
-      optimizer.set_lr(frozen && options.frozen_lr > 0 ? options.frozen_lr : options.lr);
-      const Stopwatch wall;
-      const double cpu0 = process_cpu_seconds();
-      if (frozen && options.frozen_feature_table && train_set->store().images() &&
-          !feature_table.defined()) {
-        const int64_t rows = train_set->store().num_crops();
-        Progress progress(fmt::format("{}{}encoding {} crops for the frozen epochs", options.label,
-                                      options.label.empty() ? "" : " ", rows),
-                          rows, options.quiet);
-        int64_t shown = 0;
-        auto table = models::encode_all_crops(*net, train_set->store(), 1024,
-                                              [&](int64_t done, int64_t) {
-                                                progress.advance(done - shown);
-                                                shown = done;
-                                              });
-        if (!table.ok()) return table.error();
-        progress.finish();
-        feature_table = std::move(*table);
-      }
-      models::BatchLoader loader(*train_set, std::move(order), options.batch_size,
-                                 derive_seed(options.seed, "train", static_cast<uint64_t>(epoch)),
-                                 options.workers);
-      Progress progress(fmt::format("{}{}epoch {}/{}", options.label, options.label.empty() ? "" : " ",
-                                    epoch, options.epochs),
-                        loader.num_batches(),
-                        options.quiet);
-      while (auto batch = loader.next()) {
-        if (frozen && feature_table.defined()) {
-          batch->crop_embeddings = feature_table.index_select(0, batch->crop_rows);  // (U x D)
-        }
-        auto out = net->forward(*batch);
-        auto losses = compute_losses(out, *batch, options.preimage_loss);
-        optimizer.zero_grad();
-        losses.total.backward();
-        optimizer.step();
-        tr.metrics.add(out, *batch, losses);
-        ++tr.steps;
-        progress.advance();
-      }
-      RPN_RETURN_IF_ERROR(loader.status());
-      progress.finish();
-      tr.seconds = wall.seconds();
-      tr.cpu_seconds = process_cpu_seconds() - cpu0;
-    }
-
-    // Validate on the held-out file, every epoch, with the same draws each time.
-    PassResult va;
-    {
-      net->eval();
-      torch::NoGradGuard no_grad;
-      const Stopwatch wall;
-      models::BatchLoader loader(*val_set, val_order, options.batch_size,
-                                 derive_seed(options.seed, "val", 0), options.workers);
-      while (auto batch = loader.next()) {
-        auto out = net->forward(*batch);
-        va.metrics.add(out, *batch, compute_losses(out, *batch, options.preimage_loss));
-        ++va.steps;
-      }
-      RPN_RETURN_IF_ERROR(loader.status());
-      va.seconds = wall.seconds();
-    }
+    auto trained = train_pass(options, *train_set, sampler, epoch, net, optimizer, feature_table);
+    if (!trained.ok()) return trained.error();
+    const PassResult& tr = *trained;
+    auto validated = validate_pass(options, *val_set, val_order, net);
+    if (!validated.ok()) return validated.error();
+    const PassResult& va = *validated;
     report.steps += tr.steps;
     report.train_seconds += tr.seconds;
     report.train_cpu_seconds += tr.cpu_seconds;

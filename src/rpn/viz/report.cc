@@ -159,19 +159,45 @@ std::string html_escape(std::string_view text) {
   return out;
 }
 
-std::string line_chart_svg(const LineChart& chart) {
-  const bool cat = !chart.x_categories.empty();
-  const bool log_y = chart.log_y;
-  auto usable = [&](double x, double y) {
+namespace {
+
+// Where a line chart draws: the data ranges (error bars included, padded), the y ticks and the
+// data -> pixel mapping.
+struct LineFrame {
+  bool cat = false;    // categorical x axis
+  bool log_y = false;  // log10 y axis
+  double x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
+  double ly_lo = 0, ly_hi = 1;  // log10 of the y range (log_y)
+  std::vector<double> y_ticks;
+  double left = 58, top = 34;  // px
+  double plot_w = 0, plot_h = 0;
+
+  bool usable(double x, double y) const {
     return std::isfinite(x) && std::isfinite(y) && (!log_y || y > 0);
-  };
-  // Data ranges, error bars included.
+  }
+  double x_of(double x) const { return left + plot_w * (x - x_lo) / (x_hi - x_lo); }
+  double y_of(double y) const {
+    const double f = log_y ? (std::log10(std::max(y, 1e-300)) - ly_lo) / (ly_hi - ly_lo)
+                           : (y - y_lo) / (y_hi - y_lo);
+    return top + plot_h * (1.0 - std::clamp(f, 0.0, 1.0));
+  }
+};
+
+// The data ranges, then the y axis: linear with round ticks, or log10 with decade (and 2, 5)
+// ticks.
+LineFrame line_frame(const LineChart& chart) {
+  LineFrame f;
+  f.cat = !chart.x_categories.empty();
+  f.log_y = chart.log_y;
+  f.plot_w = chart.plot_width;
+  f.plot_h = chart.plot_height;
+  const bool log_y = f.log_y;
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
   double y_lo = x_lo, y_hi = -x_lo;
   for (const auto& s : chart.series) {
     for (size_t i = 0; i < s.points.size(); ++i) {
       const auto [x, y] = s.points[i];
-      if (!usable(x, y)) continue;
+      if (!f.usable(x, y)) continue;
       const double e = i < s.errors.size() ? std::abs(s.errors[i]) : 0.0;
       x_lo = std::min(x_lo, x);
       x_hi = std::max(x_hi, x);
@@ -180,7 +206,7 @@ std::string line_chart_svg(const LineChart& chart) {
     }
   }
   if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1, y_lo = log_y ? 0.1 : 0, y_hi = 1;
-  if (cat) {
+  if (f.cat) {
     x_lo = -0.5;
     x_hi = static_cast<double>(chart.x_categories.size()) - 0.5;
   } else {
@@ -192,18 +218,15 @@ std::string line_chart_svg(const LineChart& chart) {
   if (chart.y_min) y_lo = *chart.y_min;
   if (chart.y_max) y_hi = *chart.y_max;
 
-  // The y axis: linear with round ticks, or log10 with decade (and 2, 5) ticks.
-  std::vector<double> y_ticks;
-  double ly_lo = 0, ly_hi = 1;
   if (log_y) {
-    ly_lo = std::floor(std::log10(y_lo) + 1e-9);
-    ly_hi = std::ceil(std::log10(y_hi) - 1e-9);
-    if (ly_hi <= ly_lo) ly_hi = ly_lo + 1;
-    const bool minor = ly_hi - ly_lo <= 2;
-    for (double d = ly_lo; d <= ly_hi + 1e-9; ++d) {
+    f.ly_lo = std::floor(std::log10(y_lo) + 1e-9);
+    f.ly_hi = std::ceil(std::log10(y_hi) - 1e-9);
+    if (f.ly_hi <= f.ly_lo) f.ly_hi = f.ly_lo + 1;
+    const bool minor = f.ly_hi - f.ly_lo <= 2;
+    for (double d = f.ly_lo; d <= f.ly_hi + 1e-9; ++d) {
       for (double m : {1.0, 2.0, 5.0}) {
-        if (m != 1.0 && (!minor || d >= ly_hi)) continue;
-        y_ticks.push_back(m * std::pow(10.0, d));
+        if (m != 1.0 && (!minor || d >= f.ly_hi)) continue;
+        f.y_ticks.push_back(m * std::pow(10.0, d));
       }
     }
   } else {
@@ -211,30 +234,47 @@ std::string line_chart_svg(const LineChart& chart) {
     const double step = nice_step(y_hi - y_lo, 5);
     if (!chart.y_min) y_lo = std::floor(y_lo / step) * step;
     if (!chart.y_max) y_hi = std::ceil(y_hi / step) * step;
-    for (double t = y_lo; t <= y_hi + step * 1e-6; t += step) y_ticks.push_back(t);
+    for (double t = y_lo; t <= y_hi + step * 1e-6; t += step) f.y_ticks.push_back(t);
   }
+  f.x_lo = x_lo;
+  f.x_hi = x_hi;
+  f.y_lo = y_lo;
+  f.y_hi = y_hi;
+  return f;
+}
 
-  // Legend: the series' entries, then the extra ones.
-  std::vector<LegendItem> items;
-  for (const auto& s : chart.series) {
-    if (s.in_legend) items.push_back({s.name, s.color, s.marker, s.line, s.dashed, false});
+// Grid, ticks, axes and axis labels.
+std::string line_axes(const LineChart& chart, const LineFrame& f) {
+  const double left = f.left, top = f.top, plot_w = f.plot_w, plot_h = f.plot_h;
+  std::string out;
+  for (double t : f.y_ticks) {
+    out += line_el(left, f.y_of(t), left + plot_w, f.y_of(t), "#e0e0e0");
+    out += text_el(left - 5, f.y_of(t) + 4, num(t), "end", 10);
   }
-  for (const auto& e : chart.extra_legend) {
-    items.push_back({e.name, e.color, e.marker, e.line, e.dashed, false});
+  if (f.cat) {
+    for (size_t i = 0; i < chart.x_categories.size(); ++i) {
+      const double x = f.x_of(static_cast<double>(i));
+      out += line_el(x, top + plot_h, x, top + plot_h + 4, "#333");
+      out += text_el(x, top + plot_h + 15, chart.x_categories[i], "middle", 10);
+    }
+  } else {
+    const double x_step = std::max(nice_step(f.x_hi - f.x_lo, 6), chart.x_integer ? 1.0 : 1e-12);
+    for (double t = std::ceil(f.x_lo / x_step) * x_step; t <= f.x_hi + x_step * 1e-6; t += x_step) {
+      out += line_el(f.x_of(t), top + plot_h, f.x_of(t), top + plot_h + 4, "#333");
+      out += text_el(f.x_of(t), top + plot_h + 15, num(t), "middle", 10);
+    }
   }
-  const double left = 58, right = 14, top = 34;
-  const double plot_w = chart.plot_width, plot_h = chart.plot_height;
-  const double width = left + plot_w + right;
-  const int rows = legend_rows(items, plot_w);
-  const double bottom = 44 + 16.0 * rows;
-  const double height = top + plot_h + bottom;
-  auto x_of = [&](double x) { return left + plot_w * (x - x_lo) / (x_hi - x_lo); };
-  auto y_of = [&](double y) {
-    const double f = log_y ? (std::log10(std::max(y, 1e-300)) - ly_lo) / (ly_hi - ly_lo)
-                           : (y - y_lo) / (y_hi - y_lo);
-    return top + plot_h * (1.0 - std::clamp(f, 0.0, 1.0));
-  };
-  // Horizontal offsets of the slots, centred on each x.
+  out += line_el(left, top, left, top + plot_h, "#333");
+  out += line_el(left, top + plot_h, left + plot_w, top + plot_h, "#333");
+  out += text_el(left + plot_w / 2, top + plot_h + 30, chart.x_label, "middle", 11);
+  out += text_el(14, top + plot_h / 2, chart.y_label, "middle", 11,
+                 fmt::format("transform=\"rotate(-90 14 {:.1f})\"", top + plot_h / 2));
+  return out;
+}
+
+// Lines first, then error bars, then markers on top, in one group (class "data"). Series with a
+// slot are dodged sideways, the slots centred on each x.
+std::string line_data(const LineChart& chart, const LineFrame& f) {
   std::map<int, double> offset;
   for (const auto& s : chart.series) {
     if (s.slot >= 0) offset[s.slot] = 0;
@@ -244,51 +284,24 @@ std::string line_chart_svg(const LineChart& chart) {
     const double n = static_cast<double>(offset.size());
     for (auto& [slot, dx] : offset) dx = (k++ - (n - 1) / 2) * chart.dodge;
   }
-
-  std::string out = svg_open(width, height, chart.title);
-  // Grid, ticks and axes.
-  for (double t : y_ticks) {
-    out += line_el(left, y_of(t), left + plot_w, y_of(t), "#e0e0e0");
-    out += text_el(left - 5, y_of(t) + 4, num(t), "end", 10);
-  }
-  if (cat) {
-    for (size_t i = 0; i < chart.x_categories.size(); ++i) {
-      const double x = x_of(static_cast<double>(i));
-      out += line_el(x, top + plot_h, x, top + plot_h + 4, "#333");
-      out += text_el(x, top + plot_h + 15, chart.x_categories[i], "middle", 10);
-    }
-  } else {
-    const double x_step = std::max(nice_step(x_hi - x_lo, 6), chart.x_integer ? 1.0 : 1e-12);
-    for (double t = std::ceil(x_lo / x_step) * x_step; t <= x_hi + x_step * 1e-6; t += x_step) {
-      out += line_el(x_of(t), top + plot_h, x_of(t), top + plot_h + 4, "#333");
-      out += text_el(x_of(t), top + plot_h + 15, num(t), "middle", 10);
-    }
-  }
-  out += line_el(left, top, left, top + plot_h, "#333");
-  out += line_el(left, top + plot_h, left + plot_w, top + plot_h, "#333");
-  out += text_el(left + plot_w / 2, top + plot_h + 30, chart.x_label, "middle", 11);
-  out += text_el(14, top + plot_h / 2, chart.y_label, "middle", 11,
-                 fmt::format("transform=\"rotate(-90 14 {:.1f})\"", top + plot_h / 2));
-
-  // Lines first, then error bars, then markers on top, in one group (class "data").
   auto px = [&](const LineSeries& s, double x) {
     auto it = offset.find(s.slot);
-    return x_of(x) + (it == offset.end() ? 0.0 : it->second);
+    return f.x_of(x) + (it == offset.end() ? 0.0 : it->second);
   };
   auto x_text = [&](double x) {
-    if (cat) {
+    if (f.cat) {
       const long i = std::lround(x);
       if (i >= 0 && static_cast<size_t>(i) < chart.x_categories.size())
         return chart.x_categories[static_cast<size_t>(i)];
     }
     return num(x);
   };
-  out += "<g class=\"data\">\n";
+  std::string out = "<g class=\"data\">\n";
   for (const auto& s : chart.series) {
     if (!s.line) continue;
     std::string pts;
     for (const auto& [x, y] : s.points) {
-      if (usable(x, y)) pts += fmt::format("{:.1f},{:.1f} ", px(s, x), y_of(y));
+      if (f.usable(x, y)) pts += fmt::format("{:.1f},{:.1f} ", px(s, x), f.y_of(y));
     }
     if (pts.empty()) continue;
     out += fmt::format(
@@ -301,8 +314,8 @@ std::string line_chart_svg(const LineChart& chart) {
     for (size_t i = 0; i < s.points.size() && i < s.errors.size(); ++i) {
       const auto [x, y] = s.points[i];
       const double e = std::abs(s.errors[i]);
-      if (!usable(x, y) || !(e > 0)) continue;
-      const double cx = px(s, x), y1 = y_of(y - e), y2 = y_of(y + e);
+      if (!f.usable(x, y) || !(e > 0)) continue;
+      const double cx = px(s, x), y1 = f.y_of(y - e), y2 = f.y_of(y + e);
       out += line_el(cx, y1, cx, y2, s.color, 1.2);
       out += line_el(cx - 3, y1, cx + 3, y1, s.color, 1.2);
       out += line_el(cx - 3, y2, cx + 3, y2, s.color, 1.2);
@@ -311,16 +324,39 @@ std::string line_chart_svg(const LineChart& chart) {
   for (const auto& s : chart.series) {
     for (size_t i = 0; i < s.points.size(); ++i) {
       const auto [x, y] = s.points[i];
-      if (!usable(x, y)) continue;
+      if (!f.usable(x, y)) continue;
       const double e = i < s.errors.size() ? std::abs(s.errors[i]) : 0.0;
       const std::string tip = fmt::format("{} {}: {}{}", s.name, x_text(x), num(y),
                                           e > 0 ? " ± " + num(e) : std::string());
-      out += marker_el(s.marker == Marker::kNone ? Marker::kCircle : s.marker, px(s, x), y_of(y),
+      out += marker_el(s.marker == Marker::kNone ? Marker::kCircle : s.marker, px(s, x), f.y_of(y),
                        s.marker == Marker::kNone ? 0.0 : s.marker_size, s.color, tip);
     }
   }
   out += "</g>\n";
-  out += legend(left, top + plot_h + 48, plot_w, items);
+  return out;
+}
+
+}  // namespace
+
+std::string line_chart_svg(const LineChart& chart) {
+  const LineFrame f = line_frame(chart);
+  // Legend: the series' entries, then the extra ones.
+  std::vector<LegendItem> items;
+  for (const auto& s : chart.series) {
+    if (s.in_legend) items.push_back({s.name, s.color, s.marker, s.line, s.dashed, false});
+  }
+  for (const auto& e : chart.extra_legend) {
+    items.push_back({e.name, e.color, e.marker, e.line, e.dashed, false});
+  }
+  const double right = 14;
+  const double width = f.left + f.plot_w + right;
+  const int rows = legend_rows(items, f.plot_w);
+  const double bottom = 44 + 16.0 * rows;
+  const double height = f.top + f.plot_h + bottom;
+  std::string out = svg_open(width, height, chart.title);
+  out += line_axes(chart, f);
+  out += line_data(chart, f);
+  out += legend(f.left, f.top + f.plot_h + 48, f.plot_w, items);
   out += "</svg>\n";
   return out;
 }

@@ -74,6 +74,66 @@ void frying_pan(ObjectModel& m, double s, std::array<float, 3> rgb) {
       mesh_part(make_rod({0.11 * s, 0, 0.045 * s}, {0.302 * s, 0, 0.086 * s}, 0.011 * s), rgb));
 }
 
+// The pumpkin: ribbed, 0.132 x 0.104 (lying on its side in the reference) x 0.104.
+void pumpkin(ObjectModel& m) {
+  std::vector<std::array<double, 2>> profile;
+  for (int i = 0; i <= 10; ++i) {
+    const double phi = -1.5707963 + 3.1415926 * i / 10;
+    profile.push_back({i == 0 || i == 10 ? 0.0 : 0.5 * std::cos(phi), 0.5 + 0.5 * std::sin(phi)});
+  }
+  Mesh body = make_lathe(profile, 24, 8, 0.12);
+  body.transform({0.132, 0.132, 0.09}, {0, 0, 0});
+  m.parts.push_back(mesh_part(std::move(body), {1.0f, 0.46f, 0.1f}));
+  Mesh stem = make_cylinder(0.008, 0.02, 8);
+  stem.transform({1, 1, 1}, {0, 0, 0.085});
+  m.parts.push_back(mesh_part(std::move(stem), {0.35f, 0.45f, 0.15f}));
+}
+
+// The banana: three segments along a curve, 0.11 x 0.18 x 0.038.
+void banana(ObjectModel& m) {
+  const double seg[3][3] = {{0.03, -0.06, 0.35}, {0.0, 0.0, 0.0}, {0.03, 0.06, -0.35}};
+  for (const auto& sgm : seg) {
+    Mesh piece = make_ellipsoid({0.04, 0.075, 0.037});
+    // Rotate about z by sgm[2], then move into place.
+    const double c = std::cos(sgm[2]), s = std::sin(sgm[2]);
+    for (size_t i = 0; i < piece.positions.size(); i += 3) {
+      const double x = piece.positions[i], y = piece.positions[i + 1];
+      piece.positions[i] = static_cast<float>(c * x - s * y + sgm[0] + 0.035);
+      piece.positions[i + 1] = static_cast<float>(s * x + c * y + sgm[1]);
+      piece.positions[i + 2] = static_cast<float>(piece.positions[i + 2] + 0.0185);
+      const double nx = piece.normals[i], ny = piece.normals[i + 1];
+      piece.normals[i] = static_cast<float>(c * nx - s * ny);
+      piece.normals[i + 1] = static_cast<float>(s * nx + c * ny);
+    }
+    m.parts.push_back(mesh_part(std::move(piece), {0.8f, 0.8f, 0.0f}));
+  }
+}
+
+// The stove: a 0.59 x 0.433 body with a dark glass top and four burner rings; the body frame is
+// off-centre as in the reference (x -0.353..0.237, y -0.2485..0.1848).
+void stove(ObjectModel& m) {
+  const double ox = -0.058, oy = -0.03185;
+  m.parts.push_back(box_part({0.59, 0.433, 0.05}, {ox, oy, 0.025}, {0.82f, 0.82f, 0.85f}));
+  m.parts.push_back(box_part({0.55, 0.40, 0.006}, {ox, oy, 0.053}, {0.12f, 0.12f, 0.14f}));
+  const double burners[4][3] = {
+      {-0.14, -0.1, 0.07}, {0.14, -0.1, 0.06}, {-0.14, 0.1, 0.06}, {0.14, 0.1, 0.07}};
+  for (const auto& b : burners) {
+    Mesh ring = make_cylinder(b[2], 0.0067, 20);
+    ring.transform({1, 1, 1}, {b[0] + ox, b[1] + oy, 0.056});
+    m.parts.push_back(mesh_part(std::move(ring), {0.35f, 0.35f, 0.38f}, /*glows=*/true));
+  }
+}
+
+// The sink: a 0.59 x 0.354 x 0.054 basin, a base and four rims (concave).
+void sink(ObjectModel& m) {
+  const std::array<float, 3> white{0.95f, 0.95f, 0.97f};
+  m.parts.push_back(box_part({0.59, 0.354, 0.012}, {0, 0, 0.006}, white, true));
+  m.parts.push_back(box_part({0.59, 0.03, 0.054}, {0, -0.162, 0.027}, white, true));
+  m.parts.push_back(box_part({0.59, 0.03, 0.054}, {0, 0.162, 0.027}, white, true));
+  m.parts.push_back(box_part({0.03, 0.294, 0.054}, {-0.28, 0, 0.027}, white, true));
+  m.parts.push_back(box_part({0.03, 0.294, 0.054}, {0.28, 0, 0.027}, white, true));
+}
+
 }  // namespace
 
 const ObjectInfo& object_info(ObjectId o) {
@@ -102,21 +162,9 @@ ObjectModel build_model(ObjectId o) {
       m.parts.push_back(mesh_part(std::move(calyx), {0.2f, 0.55f, 0.15f}));
       break;
     }
-    case 3: {  // pumpkin: ribbed 0.132 x 0.104 (lying on its side in the reference) x 0.104
-      std::vector<std::array<double, 2>> profile;
-      for (int i = 0; i <= 10; ++i) {
-        const double phi = -1.5707963 + 3.1415926 * i / 10;
-        profile.push_back(
-            {i == 0 || i == 10 ? 0.0 : 0.5 * std::cos(phi), 0.5 + 0.5 * std::sin(phi)});
-      }
-      Mesh body = make_lathe(profile, 24, 8, 0.12);
-      body.transform({0.132, 0.132, 0.09}, {0, 0, 0});
-      m.parts.push_back(mesh_part(std::move(body), {1.0f, 0.46f, 0.1f}));
-      Mesh stem = make_cylinder(0.008, 0.02, 8);
-      stem.transform({1, 1, 1}, {0, 0, 0.085});
-      m.parts.push_back(mesh_part(std::move(stem), {0.35f, 0.45f, 0.15f}));
+    case 3:  // pumpkin
+      pumpkin(m);
       break;
-    }
     case 4: {  // pear: 0.0665 x 0.1005 x 0.0657 lying along y, a large and a small lobe
       m.parts.push_back(
           mesh_part(ellipsoid_at({0.0665, 0.065, 0.0657}, 0, -0.0178), {0.78f, 0.82f, 0.3f}));
@@ -127,25 +175,9 @@ ObjectModel build_model(ObjectId o) {
     case 5:  // orange: 0.0722 x 0.074 x 0.0714
       m.parts.push_back(mesh_part(ellipsoid_at({0.0722, 0.074, 0.0714}), {1.0f, 0.62f, 0.05f}));
       break;
-    case 6: {  // banana: three segments along a curve, 0.11 x 0.18 x 0.038
-      const double seg[3][3] = {{0.03, -0.06, 0.35}, {0.0, 0.0, 0.0}, {0.03, 0.06, -0.35}};
-      for (const auto& sgm : seg) {
-        Mesh piece = make_ellipsoid({0.04, 0.075, 0.037});
-        // Rotate about z by sgm[2], then move into place.
-        const double c = std::cos(sgm[2]), s = std::sin(sgm[2]);
-        for (size_t i = 0; i < piece.positions.size(); i += 3) {
-          const double x = piece.positions[i], y = piece.positions[i + 1];
-          piece.positions[i] = static_cast<float>(c * x - s * y + sgm[0] + 0.035);
-          piece.positions[i + 1] = static_cast<float>(s * x + c * y + sgm[1]);
-          piece.positions[i + 2] = static_cast<float>(piece.positions[i + 2] + 0.0185);
-          const double nx = piece.normals[i], ny = piece.normals[i + 1];
-          piece.normals[i] = static_cast<float>(c * nx - s * ny);
-          piece.normals[i + 1] = static_cast<float>(s * nx + c * ny);
-        }
-        m.parts.push_back(mesh_part(std::move(piece), {0.8f, 0.8f, 0.0f}));
-      }
+    case 6:  // banana
+      banana(m);
       break;
-    }
     case 7:
     case 8:
     case 9: {  // plates: a lathed dish 0.262 across, 0.029 high; colour per copy (1.2)
@@ -156,29 +188,12 @@ ObjectModel build_model(ObjectId o) {
       m.parts.push_back(mesh_part(std::move(dish), kPlateRgb[o.index - 7]));
       break;
     }
-    case 10: {  // stove: a 0.59 x 0.433 body with a dark glass top and four burner rings; the
-                // body frame is off-centre as in the reference (x -0.353..0.237, y -0.2485..0.1848)
-      const double ox = -0.058, oy = -0.03185;
-      m.parts.push_back(box_part({0.59, 0.433, 0.05}, {ox, oy, 0.025}, {0.82f, 0.82f, 0.85f}));
-      m.parts.push_back(box_part({0.55, 0.40, 0.006}, {ox, oy, 0.053}, {0.12f, 0.12f, 0.14f}));
-      const double burners[4][3] = {
-          {-0.14, -0.1, 0.07}, {0.14, -0.1, 0.06}, {-0.14, 0.1, 0.06}, {0.14, 0.1, 0.07}};
-      for (const auto& b : burners) {
-        Mesh ring = make_cylinder(b[2], 0.0067, 20);
-        ring.transform({1, 1, 1}, {b[0] + ox, b[1] + oy, 0.056});
-        m.parts.push_back(mesh_part(std::move(ring), {0.35f, 0.35f, 0.38f}, /*glows=*/true));
-      }
+    case 10:  // stove
+      stove(m);
       break;
-    }
-    case 11: {  // sink: a 0.59 x 0.354 x 0.054 basin, a base and four rims (concave)
-      const std::array<float, 3> white{0.95f, 0.95f, 0.97f};
-      m.parts.push_back(box_part({0.59, 0.354, 0.012}, {0, 0, 0.006}, white, true));
-      m.parts.push_back(box_part({0.59, 0.03, 0.054}, {0, -0.162, 0.027}, white, true));
-      m.parts.push_back(box_part({0.59, 0.03, 0.054}, {0, 0.162, 0.027}, white, true));
-      m.parts.push_back(box_part({0.03, 0.294, 0.054}, {-0.28, 0, 0.027}, white, true));
-      m.parts.push_back(box_part({0.03, 0.294, 0.054}, {0.28, 0, 0.027}, white, true));
+    case 11:  // sink
+      sink(m);
       break;
-    }
     case 12:  // pot: the big dark frying pan
       frying_pan(m, 1.0, {0.3f, 0.3f, 0.3f});
       break;

@@ -267,9 +267,17 @@ struct Renderer::Impl {
           fmt::format("EGL: cannot create an OpenGL 3.3 core context (0x{:x})", eglGetError())};
     }
     make_current();
+    RPN_RETURN_IF_ERROR(make_framebuffer());
+    RPN_RETURN_IF_ERROR(make_program());
+    upload_meshes();
+    rgba.resize(static_cast<size_t>(kImageWidth) * kImageHeight * 4);
+    if (glGetError() != GL_NO_ERROR) return Error{"OpenGL: error while creating the renderer"};
+    return ok_status();
+  }
 
-    // Offscreen target: RGBA8 (colour, body index + 1 in alpha) and 24-bit depth; one
-    // attachment keeps llvmpipe's clears and read-back to one buffer.
+  // Offscreen target: RGBA8 (colour, body index + 1 in alpha) and 24-bit depth; one attachment
+  // keeps llvmpipe's clears and read-back to one buffer.
+  Status make_framebuffer() {
     glGenFramebuffers(1, &fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     auto rb = [](GLenum format) {
@@ -288,8 +296,11 @@ struct Renderer::Impl {
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
       return Error{"OpenGL: the offscreen framebuffer is incomplete"};
     }
+    return ok_status();
+  }
 
-    // Shaders.
+  // The shader program and its uniforms' locations.
+  Status make_program() {
     std::string log;
     GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader, log);
     GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader, log);
@@ -309,8 +320,12 @@ struct Renderer::Impl {
     loc_active = glGetUniformLocation(program, "u_active");
     loc_stove = glGetUniformLocation(program, "u_stove");
     loc_eye = glGetUniformLocation(program, "u_eye");
+    return ok_status();
+  }
 
-    // One interleaved buffer: position, normal, colour, glow flag (floats) and body index.
+  // Every body's meshes in one interleaved buffer: position, normal, colour, glow flag (floats)
+  // and body index; closed parts' indices first (index_first, closed_count, index_count).
+  void upload_meshes() {
     struct Vertex {
       float v[10];
       int32_t body;
@@ -367,9 +382,6 @@ struct Renderer::Impl {
     glEnableVertexAttribArray(4);
     glVertexAttribIPointer(4, 1, GL_INT, stride, reinterpret_cast<const void*>(10 * sizeof(float)));
     glBindVertexArray(0);
-    rgba.resize(static_cast<size_t>(kImageWidth) * kImageHeight * 4);
-    if (glGetError() != GL_NO_ERROR) return Error{"OpenGL: error while creating the renderer"};
-    return ok_status();
   }
 
   ~Impl() {
