@@ -1,5 +1,8 @@
 #pragma once
 // Generic A* on an implicit graph whose states are dense integer ids 0..num_states-1.
+// Hand-written rather than a library's (Boost Graph's astar_search) on purpose: the tie-break
+// below is part of the expert's and controllers' determinism (G-4), and the search keeps its
+// storage across calls, which the controllers' many small searches need for speed.
 //
 // Input representation: the caller supplies
 //   successors(s, emit)  calls emit(t, cost) for each successor t of s (cost >= 0), in a fixed
@@ -10,10 +13,10 @@
 //
 // Tie-break (deterministic, documented in docs/decisions.md G-4): the open list pops the entry
 // with the smallest f = g + h; among equal f the entry inserted first (a FIFO insertion counter),
-// which is the reference's "first node in insertion order with strictly minimal f" rule
-// (grid.md 7.1). A state is re-inserted only when its g strictly improves, and an entry popped
-// for an already-closed state is skipped (lazy deletion); with a consistent heuristic this gives
-// the same optimal cost as the reference's duplicate re-expansion.
+// which is the reference's "first node in insertion order with strictly minimal f" rule. A state
+// is re-inserted only when its g strictly improves, and an entry popped for an already-closed
+// state is skipped (lazy deletion); with a consistent heuristic this gives the same optimal cost
+// as the reference's duplicate re-expansion.
 // The goal test is applied when a state is popped.
 //
 // Complexity: O(X log X) for X expansions, X <= min(num_states, max_expansions). All storage is

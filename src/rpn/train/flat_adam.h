@@ -3,7 +3,8 @@
 // decay), applied to all parameters of a module at once: the parameters and their gradients are
 // re-seated as views into one contiguous buffer each, so one step is a handful of vector ops
 // instead of ~10 small ops per parameter (libtorch's per-op overhead dominates grid-sized MLPs).
-// A test checks equality with torch::optim::Adam.
+// A test checks equality with torch::optim::Adam. Kept instead of torch::optim::Adam for that
+// speed (docs/decisions.md T-4).
 //
 //   step t += 1; m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2;
 //   p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)
