@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 #include <gif_lib.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string_view>
 
 #include "rpn/base/check.h"
 #include "rpn/base/files.h"
