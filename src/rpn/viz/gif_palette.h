@@ -5,6 +5,7 @@
 // choices the renders depend on (flat regions stay flat, no dithering).
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
