@@ -13,6 +13,7 @@
 #include "rpn/base/files.h"
 #include "rpn/viz/gif_palette.h"
 #include "rpn/viz/png.h"
+#include "rpn/viz/read_decoded.h"
 
 namespace rpn::viz {
 namespace {
@@ -284,13 +285,7 @@ Result<GifAnimation> decode_gif(std::string_view bytes) {
 }
 
 Result<GifAnimation> read_gif(const std::filesystem::path& path) {
-  Result<std::string> bytes = read_file(path);
-  if (!bytes.ok()) return Error{fmt::format("gif: {}", bytes.error().message)};
-  Result<GifAnimation> anim = decode_gif(*bytes);
-  if (!anim.ok()) {
-    return Error{fmt::format("gif: '{}': {}", path.string(), anim.error().message.substr(5))};
-  }
-  return anim;
+  return read_decoded<GifAnimation>(path, "gif", decode_gif);
 }
 
 }  // namespace rpn::viz

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "rpn/base/files.h"
+#include "rpn/viz/read_decoded.h"
 
 namespace rpn::viz {
 
@@ -79,14 +80,7 @@ Status write_png(const Image& image, const std::filesystem::path& path) {
 }
 
 Result<Image> read_png(const std::filesystem::path& path) {
-  Result<std::string> bytes = read_file(path);
-  if (!bytes.ok()) return Error{fmt::format("png: {}", bytes.error().message)};
-  Result<Image> image = decode_png(*bytes);
-  if (!image.ok()) {
-    // decode_png's messages start with "png: ".
-    return Error{fmt::format("png: '{}': {}", path.string(), image.error().message.substr(5))};
-  }
-  return image;
+  return read_decoded<Image>(path, "png", decode_png);
 }
 
 }  // namespace rpn::viz
