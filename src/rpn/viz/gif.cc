@@ -252,6 +252,11 @@ Status read_image(GifFileType* gif, const PendingControl& control, Image& canvas
 }  // namespace
 
 Result<GifAnimation> decode_gif(std::string_view bytes) {
+  // giflib checks only the "GIF" prefix.
+  const std::string_view sig = bytes.substr(0, 6);
+  if (bytes.size() >= 6 && sig != "GIF87a" && sig != "GIF89a") {
+    return Error{"gif: not a GIF file (bad signature)"};
+  }
   Source src{bytes};
   int error = 0;
   Decoder gif(DGifOpen(&src, read_input, &error));
