@@ -25,7 +25,7 @@ using nlohmann::json;
 const std::vector<AblationSetting>& ablation_settings() {
   static const std::vector<AblationSetting> settings = [] {
     std::vector<AblationSetting> v;
-    v.push_back({"default", "ours: every switch off (G-1, G6, T-1, D-3, E-1)"});
+    v.push_back({"default", "ours: every switch off (G-1, D-17, T-1, D-3, E-1)"});
     AblationSetting ref{"reference", "reference-compatible: every switch below on"};
     ref.freeze_distractors = ref.tasks = ref.reference_loss = ref.dummy_rows = ref.tie_break =
         ref.reference_serialization = true;

@@ -74,10 +74,10 @@ std::vector<std::string> grid_notes(const TableInputs& in) {
       in.scale.name == "full" ? " (the paper's scale)"
                               : " (NOT the paper's scale: the numbers are a smoke test)"));
   notes.push_back(
-      "Evaluation (grid.md 9, G3, G4): fresh expert-solvable instances only, at most 100 planner "
-      "calls per episode, no replanning inside a macro, regression depth M = 10, the paper's "
-      "serialization (learning.md L1). Numbers are % of episodes, mean ± standard error over the "
-      "evaluation seeds.");
+      "Evaluation (docs/decisions.md E-6, E-7, D-4): fresh expert-solvable instances only, at "
+      "most 100 planner calls per episode, no replanning inside a macro, regression depth M = "
+      "10, the paper's serialization (docs/decisions.md E-1). Numbers are % of episodes, mean ± "
+      "standard error over the evaluation seeds.");
   notes.push_back(
       "Models: DoorKey columns use the models trained on doorkey-d2 demonstrations; RoomGoal "
       "columns use the models trained on roomgoal-train. best.pt = the epoch with the lowest "
@@ -98,8 +98,8 @@ std::vector<std::string> grid_notes(const TableInputs& in) {
       "† marks a cell whose difference from the paper exceeds its error bar (|ours - paper| > "
       "se + 0.05, the paper rounding to 0.1).");
   notes.push_back(
-      "Breakdown '/' = a category the paper's model cannot raise (grid.md 10); ours shows the "
-      "measured 0.0 there.");
+      "Breakdown '/' = a category the paper's model cannot raise (docs/decisions.md R-17); ours "
+      "shows the measured 0.0 there.");
   return notes;
 }
 
