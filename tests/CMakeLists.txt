@@ -1,6 +1,8 @@
 add_library(rpn_test_main STATIC test_main.cc)
 target_link_libraries(rpn_test_main PUBLIC GTest::gtest GTest::gmock)
 
+# Helpers shared by the folders below (rpn_test_support, rpn_test_support_torch).
+add_subdirectory(support)
 # One subdirectory per module, mirroring src/rpn/.
 add_subdirectory(base)
 add_subdirectory(symbolic)

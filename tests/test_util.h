@@ -1,13 +1,15 @@
 #pragma once
-// Shared test helpers: a temporary directory owned by the test, and paths to the build.
+// Shared test helpers: a temporary directory owned by the test, paths to the build, and a check
+// that a text contains each of several pieces.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <string>
-
-#include <unistd.h>
-
-#include <gtest/gtest.h>
+#include <string_view>
 
 namespace rpn::testing {
 
@@ -41,6 +43,12 @@ inline std::filesystem::path binary_dir() {
 inline std::filesystem::path source_dir() {
   const char* d = std::getenv("RPN_SOURCE_DIR");
   return d != nullptr ? d : "..";
+}
+
+// Expects each of `needles` in `text`; a missing one fails naming itself.
+inline void expect_contains(const std::string& text,
+                            std::initializer_list<std::string_view> needles) {
+  for (std::string_view n : needles) EXPECT_NE(text.find(n), std::string::npos) << "missing: " << n;
 }
 
 }  // namespace rpn::testing

@@ -22,8 +22,8 @@
 
 #include <torch/torch.h>
 
-#include "cli/cli_util.h"
 #include "rpn/models/checkpoint.h"
+#include "support/cli_util.h"
 
 namespace rpn::testing {
 namespace {

@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "cli/cli_util.h"
 #include "rpn/base/files.h"
 #include "rpn/viz/png.h"
+#include "support/cli_util.h"
 
 namespace rpn::testing {
 namespace {

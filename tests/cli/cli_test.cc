@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cli/cli_util.h"
+#include "support/cli_util.h"
 
 namespace rpn::testing {
 namespace {

@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "cli/cli_util.h"
 #include "rpn/viz/png.h"
+#include "support/cli_util.h"
 
 namespace rpn::testing {
 namespace {

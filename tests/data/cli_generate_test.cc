@@ -8,9 +8,9 @@
 #include <fstream>
 #include <tuple>
 
-#include "cli/cli_util.h"
 #include "rpn/base/hash.h"
 #include "rpn/data/dataset.h"
+#include "support/cli_util.h"
 
 namespace rpn::testing {
 namespace {

@@ -9,11 +9,11 @@
 #include <fstream>
 #include <functional>
 
-#include "data/image_dataset.h"
-#include "data/toy_env.h"
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
 #include "rpn/data/recorder.h"
+#include "support/image_dataset.h"
+#include "support/toy_env.h"
 #include "test_util.h"
 
 namespace rpn::data {

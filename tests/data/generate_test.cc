@@ -12,11 +12,11 @@
 #include <atomic>
 #include <cstdio>
 
-#include "data/toy_env.h"
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
 #include "rpn/data/dataset.h"
 #include "rpn/envs/expert.h"
+#include "support/toy_env.h"
 #include "test_util.h"
 
 namespace rpn::data {

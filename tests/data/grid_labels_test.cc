@@ -54,19 +54,23 @@ envs::grid::GridWorld worked_example_world() {
     o.y = y;
     return o;
   };
-  // Entity order red, green, blue, yellow, purple, grey (minigrid colours 0, 1, 2, 4, 3, 5).
-  w.add_object(door(0, 3, 1, false, false));
-  w.add_object(key(0, 8, 4));
-  w.add_object(door(1, 7, 1, false, true));
-  w.add_object(key(1, 4, 8));
-  w.add_object(door(2, 7, 9, false, true));
-  w.add_object(key(2, 2, 9));
-  w.add_object(door(4, 9, 5, true, false));
-  w.add_object(key(4, 6, 7));
-  w.add_object(door(3, 1, 5, false, false));
-  w.add_object(key(3, 2, 5));
-  w.add_object(door(5, 3, 9, false, false));
-  w.add_object(key(5, 4, 9));
+  // Entity order red, green, blue, yellow, purple, grey (minigrid colours 0, 1, 2, 4, 3, 5): each
+  // colour's door (x, y, open, locked), then its key (x, y).
+  struct DoorAndKey {
+    uint8_t colour;
+    int door_x, door_y;
+    bool open, locked;
+    int key_x, key_y;
+  };
+  for (const DoorAndKey& p : std::initializer_list<DoorAndKey>{{0, 3, 1, false, false, 8, 4},
+                                                               {1, 7, 1, false, true, 4, 8},
+                                                               {2, 7, 9, false, true, 2, 9},
+                                                               {4, 9, 5, true, false, 6, 7},
+                                                               {3, 1, 5, false, false, 2, 5},
+                                                               {5, 3, 9, false, false, 4, 9}}) {
+    w.add_object(door(p.colour, p.door_x, p.door_y, p.open, p.locked));
+    w.add_object(key(p.colour, p.key_x, p.key_y));
+  }
   w.set_agent(9, 3, 2);
   return w;
 }

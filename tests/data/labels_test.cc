@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include "data/test_domains.h"
-#include "data/toy_env.h"
 #include "rpn/data/recorder.h"
+#include "support/domains.h"
+#include "support/toy_env.h"
 
 namespace rpn::data {
 namespace {
@@ -35,20 +35,26 @@ std::vector<std::pair<Atom, Atom>> blue_deps(const symbolic::Domain& d) {
 
 int rows(const std::vector<int32_t>& v, int width) { return static_cast<int>(v.size()) / width; }
 
-TEST(SerializeTrace, GreyBlueFirstTrace) {
-  auto d = testing::doorkey_domain();
-  const auto traces = grey_blue_traces(*d);
-  const auto deps = blue_deps(*d);
-  symbolic::SymbolicState state(static_cast<size_t>(d->num_cells()), 0);
+// The grey-blue example on the DoorKey domain: its traces, blue's dependencies and an all-zero
+// state.
+class SerializeGreyBlue : public ::testing::Test {
+ protected:
+  symbolic::DomainPtr d_ = testing::doorkey_domain();
+  std::vector<symbolic::ExtendedTrace> traces_ = grey_blue_traces(*d_);
+  std::vector<std::pair<Atom, Atom>> deps_ = blue_deps(*d_);
+  symbolic::SymbolicState state_ = symbolic::SymbolicState(static_cast<size_t>(d_->num_cells()));
+};
+
+TEST_F(SerializeGreyBlue, FirstTrace) {
   // Trace 0: L=1, level 0 = [Open(grey)] [Open(blue)] focus grey.
-  const StepLabels l = serialize_trace(*d, traces[0], deps, state);
+  const StepLabels l = serialize_trace(*d_, traces_[0], deps_, state_);
   ASSERT_EQ(l.num_levels, 1);
   EXPECT_EQ(l.reachable, std::vector<uint8_t>({1}));
   const int grey = 10, blue = 4;
-  EXPECT_EQ(l.goal[static_cast<size_t>(d->cell(grey, 1))], 1);
-  EXPECT_EQ(l.goal_mask[static_cast<size_t>(d->cell(blue, 1))], 1);
-  EXPECT_EQ(l.focus[static_cast<size_t>(d->cell(grey, 1))], 1);
-  EXPECT_EQ(l.focus[static_cast<size_t>(d->cell(blue, 1))], 0);
+  EXPECT_EQ(l.goal[static_cast<size_t>(d_->cell(grey, 1))], 1);
+  EXPECT_EQ(l.goal_mask[static_cast<size_t>(d_->cell(blue, 1))], 1);
+  EXPECT_EQ(l.focus[static_cast<size_t>(d_->cell(grey, 1))], 1);
+  EXPECT_EQ(l.focus[static_cast<size_t>(d_->cell(blue, 1))], 0);
   int mask_cells = 0;
   for (uint8_t m : l.goal_mask) mask_cells += m;
   EXPECT_EQ(mask_cells, 2);
@@ -67,20 +73,16 @@ TEST(SerializeTrace, GreyBlueFirstTrace) {
                                         0}));
 
   // rec_success: the grey door open in the state makes the leaf atom's label 1, not blue's.
-  state[static_cast<size_t>(d->cell(grey, 1))] = 1;
-  state[static_cast<size_t>(d->cell(blue, 1))] = 1;
-  const StepLabels done = serialize_trace(*d, traces[0], deps, state);
+  state_[static_cast<size_t>(d_->cell(grey, 1))] = 1;
+  state_[static_cast<size_t>(d_->cell(blue, 1))] = 1;
+  const StepLabels done = serialize_trace(*d_, traces_[0], deps_, state_);
   EXPECT_EQ(done.satisfied[kSatW - 1], 1);
   EXPECT_EQ(done.satisfied[2 * kSatW - 1], 0);
 }
 
-TEST(SerializeTrace, GreyBlueKeyTrace) {
-  auto d = testing::doorkey_domain();
-  const auto traces = grey_blue_traces(*d);
-  const auto deps = blue_deps(*d);
-  symbolic::SymbolicState state(static_cast<size_t>(d->num_cells()), 0);
+TEST_F(SerializeGreyBlue, KeyTrace) {
   // Trace 1: L=3; top grey flagged; {!L(blue), O(blue)} focused at L1; H(key_blue) leaf.
-  const StepLabels l = serialize_trace(*d, traces[1], deps, state);
+  const StepLabels l = serialize_trace(*d_, traces_[1], deps_, state_);
   ASSERT_EQ(l.num_levels, 3);
   EXPECT_EQ(l.reachable, std::vector<uint8_t>({0, 0, 1}));
   ASSERT_EQ(rows(l.satisfied, kSatW), 2 + 2 + 1);
@@ -101,21 +103,18 @@ TEST(SerializeTrace, GreyBlueKeyTrace) {
   }
   EXPECT_EQ(level_label, (std::vector<std::pair<int, int>>{{0, 0}, {0, 0}, {1, 1}, {1, 1}}));
   // Goal level 1 = its whole level, focus = the pair, goal level 2 = Holding.
-  const size_t cells = static_cast<size_t>(d->num_cells());
-  EXPECT_EQ(l.goal_mask[cells + static_cast<size_t>(d->cell(4, 0))], 1);
-  EXPECT_EQ(l.goal[cells + static_cast<size_t>(d->cell(4, 0))], 0);
-  EXPECT_EQ(l.focus[cells + static_cast<size_t>(d->cell(4, 1))], 1);
-  EXPECT_EQ(l.goal[2 * cells + static_cast<size_t>(d->cell(5, 3))], 1);
+  const size_t cells = static_cast<size_t>(d_->num_cells());
+  EXPECT_EQ(l.goal_mask[cells + static_cast<size_t>(d_->cell(4, 0))], 1);
+  EXPECT_EQ(l.goal[cells + static_cast<size_t>(d_->cell(4, 0))], 0);
+  EXPECT_EQ(l.focus[cells + static_cast<size_t>(d_->cell(4, 1))], 1);
+  EXPECT_EQ(l.goal[2 * cells + static_cast<size_t>(d_->cell(5, 3))], 1);
 }
 
-TEST(SerializeTrace, ExternalDependencyForcesCrossGroupLabel) {
-  auto d = testing::doorkey_domain();
-  const auto traces = grey_blue_traces(*d);
-  symbolic::SymbolicState state(static_cast<size_t>(d->num_cells()), 0);
-  const Atom open_g = atoms(*d, "Open(door_grey)")[0];
-  const Atom open_b = atoms(*d, "Open(door_blue)")[0];
+TEST_F(SerializeGreyBlue, ExternalDependencyForcesCrossGroupLabel) {
+  const Atom open_g = atoms(*d_, "Open(door_grey)")[0];
+  const Atom open_b = atoms(*d_, "Open(door_blue)")[0];
   const std::vector<std::pair<Atom, Atom>> deps = {{open_b, open_g}};  // blue depends on grey
-  const StepLabels l = serialize_trace(*d, traces[0], deps, state);
+  const StepLabels l = serialize_trace(*d_, traces_[0], deps, state_);
   ASSERT_EQ(rows(l.dependency, kDepW), 2);
   EXPECT_EQ(l.dependency[kDepW - 1], 0);      // (grey, blue)
   EXPECT_EQ(l.dependency[2 * kDepW - 1], 1);  // (blue, grey)
@@ -137,20 +136,16 @@ TEST(SerializeTrace, NoDummyDependencyRow) {
 // The kitchen.md 5.4 worked example's first extended trace, on the 18-object kitchen: shapes
 // goal (4 x 342 x 5), satisfied (14 x 13), dependency (64 x 24).
 TEST(SerializeTrace, KitchenFirstTraceShapes) {
-  symbolic::DomainSpec s;
-  s.name = "kitchen18";
-  s.types = {"thing"};
+  std::vector<symbolic::ObjectDef> objects;
   for (const char* o :
        {"table", "cabbage", "tomato", "pumpkin", "i3", "i4", "i5", "plate_0", "plate_1", "plate_2",
         "stove", "sink", "pot", "pan", "serving1", "serving2", "serving3", "tray"}) {
-    s.objects.push_back({o, "thing"});
+    objects.push_back({o, "thing"});
   }
-  s.predicates = {{"Grasped", "grasped", 1},
-                  {"Cooked", "cooked", 1},
-                  {"Cleaned", "cleaned", 1},
-                  {"Activated", "activated", 1},
-                  {"On", "on", 2}};
-  auto d = *symbolic::Domain::create(s);
+  auto d = testing::make_domain({.name = "kitchen18",
+                                 .types = {"thing"},
+                                 .objects = objects,
+                                 .predicates = testing::kitchen_predicates()});
   ASSERT_EQ(d->num_entities(), 342);
   auto group = [&](const std::string& text) { return atoms(*d, text); };
   symbolic::ExtendedTrace t;

@@ -8,9 +8,10 @@
 
 #include <cstring>
 
-#include "data/image_dataset.h"
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
+#include "support/image_dataset.h"
+#include "support/toy_env.h"
 #include "test_util.h"
 
 namespace rpn::data {
@@ -113,27 +114,21 @@ TEST(CropTable, ImageFilesStoreEachEpisodesCropsOnceAndRoundTrip) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->observation, d.observation);
   EXPECT_EQ(content_hash(*r), content_hash(d));
-  // A format-1 file of the same data (dense observations) reads to the same dataset.
-  Dataset old = d;
-  old.info.format_version = 1;
-  ASSERT_TRUE(write_dataset(tmp / "v1.h5", old).ok());
-  auto info = read_dataset_info(tmp / "v1.h5");
-  ASSERT_TRUE(info.ok());
-  EXPECT_EQ(info->format_version, 1);
-  auto r1 = read_dataset(tmp / "v1.h5");
-  ASSERT_TRUE(r1.ok()) << r1.error().message;
-  EXPECT_EQ(content_hash(*r1), content_hash(d));
-  EXPECT_EQ(r1->info.format_version, kFormatVersion);  // in memory: the current layout
-  // A format-2 file (crop table, no name or layout attributes) reads to the same dataset too.
-  Dataset two = d;
-  two.info.format_version = 2;
-  ASSERT_TRUE(write_dataset(tmp / "v2.h5", two).ok());
-  auto info2 = read_dataset_info(tmp / "v2.h5");
-  ASSERT_TRUE(info2.ok());
-  EXPECT_EQ(info2->format_version, 2);
-  auto r2 = read_dataset(tmp / "v2.h5");
-  ASSERT_TRUE(r2.ok()) << r2.error().message;
-  EXPECT_EQ(content_hash(*r2), content_hash(d));
+  // A format-1 file of the same data (dense observations) and a format-2 file (crop table, no
+  // name or layout attributes) read to the same dataset, in memory in the current layout.
+  for (int version : {1, 2}) {
+    Dataset old = d;
+    old.info.format_version = version;
+    const auto path = tmp / ("v" + std::to_string(version) + ".h5");
+    ASSERT_TRUE(write_dataset(path, old).ok());
+    auto info = read_dataset_info(path);
+    ASSERT_TRUE(info.ok());
+    EXPECT_EQ(info->format_version, version);
+    auto back = read_dataset(path);
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    EXPECT_EQ(content_hash(*back), content_hash(d));
+    EXPECT_EQ(back->info.format_version, kFormatVersion);
+  }
 }
 
 TEST(StepStore, StreamedEqualsInMemoryForImagesGridRowsAndFormatOne) {

@@ -5,7 +5,7 @@
 
 #include <fstream>
 
-#include "cli/cli_util.h"
+#include "support/cli_util.h"
 
 namespace rpn::testing {
 namespace {

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "cli/cli_util.h"
 #include "rpn/viz/gif.h"
 #include "rpn/viz/png.h"
+#include "support/cli_util.h"
 
 namespace rpn::testing {
 namespace {

@@ -12,7 +12,7 @@
 #include "rpn/eval/evaluate.h"
 #include "rpn/planning/ground_truth_oracle.h"
 #include "rpn/symbolic/goal_text.h"
-#include "symbolic/test_domains.h"
+#include "support/domains.h"
 
 namespace rpn::eval {
 namespace {
@@ -271,7 +271,7 @@ TEST(EvaluateTest, BadOptionsAreErrors) {
 // The kitchen viewer's per-crop notes: each depth-0 goal atom under its entity's first object
 // with the satisfied head's p, and the subgoal's objects framed with p(reachable).
 TEST(CropNotes, SatisfiedUnderEachObjectAndTheSubgoalFramed) {
-  const auto d = symbolic::testing::kitchen_like_domain();
+  const auto d = rpn::testing::kitchenette_domain();
   auto goal = symbolic::parse_goal(*d, "Cooked(tomato) & On(tomato, pot) & !Activated(stove)");
   ASSERT_TRUE(goal.ok());
   planning::PlanResult r;

@@ -99,37 +99,35 @@ TEST(AStar, MatchesBfsOnRandomMazes) {
   EXPECT_GT(unreachable, 5);
 }
 
+// The zero heuristic: A* as Dijkstra.
+double zero(int) { return 0.0; }
+
+// The path of a search from `start` to `goal` with the zero heuristic, expected to be found.
+template <typename Successors>
+std::vector<int> found_path(AStar& astar, int start, int goal, const Successors& succ) {
+  std::vector<int> path;
+  EXPECT_EQ(astar.search(start, goal, succ, zero, &path), AStarStatus::kFound);
+  return path;
+}
+
 TEST(AStar, TieBreakIsFirstInsertedAmongEqualF) {
   // Open 3 x 3 grid, zero heuristic: from the centre-left (0,1) to (2,1). Successor order east,
   // south, west, north. Two shortest paths of cost 2 exist only via (1,1); use a diamond instead:
-  // states 0 -> {1, 2} -> 3, both cost 2. The successor listed first (1) must win.
-  const auto succ = [](int s, auto&& emit) {
-    if (s == 0) {
-      emit(1, 1.0);
-      emit(2, 1.0);
-    } else if (s == 1 || s == 2) {
-      emit(3, 1.0);
-    }
+  // states 0 -> {1, 2} -> 3, both cost 2. The successor listed first must win.
+  const auto diamond = [](int first, int second) {
+    return [=](int s, auto&& emit) {
+      if (s == 0) {
+        emit(first, 1.0);
+        emit(second, 1.0);
+      } else if (s == 1 || s == 2) {
+        emit(3, 1.0);
+      }
+    };
   };
   AStar astar(4);
-  std::vector<int> path;
-  ASSERT_EQ(astar.search(
-                0, 3, succ, [](int) { return 0.0; }, &path),
-            AStarStatus::kFound);
-  EXPECT_EQ(path, (std::vector<int>{0, 1, 3}));
+  EXPECT_EQ(found_path(astar, 0, 3, diamond(1, 2)), (std::vector<int>{0, 1, 3}));
   // Listing 2 first flips the choice.
-  const auto succ2 = [](int s, auto&& emit) {
-    if (s == 0) {
-      emit(2, 1.0);
-      emit(1, 1.0);
-    } else if (s == 1 || s == 2) {
-      emit(3, 1.0);
-    }
-  };
-  ASSERT_EQ(astar.search(
-                0, 3, succ2, [](int) { return 0.0; }, &path),
-            AStarStatus::kFound);
-  EXPECT_EQ(path, (std::vector<int>{0, 2, 3}));
+  EXPECT_EQ(found_path(astar, 0, 3, diamond(2, 1)), (std::vector<int>{0, 2, 3}));
 }
 
 TEST(AStar, CheaperLaterPathReplacesParent) {
@@ -145,11 +143,7 @@ TEST(AStar, CheaperLaterPathReplacesParent) {
     }
   };
   AStar astar(4);
-  std::vector<int> path;
-  ASSERT_EQ(astar.search(
-                0, 3, succ, [](int) { return 0.0; }, &path),
-            AStarStatus::kFound);
-  EXPECT_EQ(path, (std::vector<int>{0, 2, 1, 3}));
+  EXPECT_EQ(found_path(astar, 0, 3, succ), (std::vector<int>{0, 2, 1, 3}));
   EXPECT_DOUBLE_EQ(astar.cost_to(3), 3.0);
 }
 
@@ -158,21 +152,13 @@ TEST(AStar, StartIsGoalAndLimit) {
     if (s < 99) emit(s + 1, 1.0);
   };
   AStar astar(100);
+  EXPECT_EQ(found_path(astar, 5, 5, chain), (std::vector<int>{5}));
   std::vector<int> path;
-  ASSERT_EQ(astar.search(
-                5, 5, chain, [](int) { return 0.0; }, &path),
-            AStarStatus::kFound);
-  EXPECT_EQ(path, (std::vector<int>{5}));
   AStarStats stats;
-  EXPECT_EQ(astar.search(
-                0, 99, chain, [](int) { return 0.0; }, &path, 10, &stats),
-            AStarStatus::kLimit);
+  EXPECT_EQ(astar.search(0, 99, chain, zero, &path, 10, &stats), AStarStatus::kLimit);
   EXPECT_EQ(stats.expansions, 10);
   EXPECT_TRUE(path.empty());
-  ASSERT_EQ(astar.search(
-                0, 99, chain, [](int) { return 0.0; }, &path),
-            AStarStatus::kFound);
-  EXPECT_EQ(path.size(), 100u);
+  EXPECT_EQ(found_path(astar, 0, 99, chain).size(), 100u);
 }
 
 }  // namespace

@@ -1,2 +1,2 @@
 rpn_add_test(models_tests SOURCES modules_test.cc batch_test.cc checkpoint_test.cc
-  DEPS rpn_models)
+  DEPS rpn_models rpn_test_support)

@@ -8,9 +8,9 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "data/image_dataset.h"
-#include "models/synthetic.h"
 #include "rpn/base/rng.h"
+#include "support/image_dataset.h"
+#include "support/synthetic.h"
 #include "test_util.h"
 
 namespace rpn::models {
@@ -297,7 +297,7 @@ void expect_same_batch(const Batch& a, const Batch& b, const std::string& what) 
 TEST(SampleSet, StreamedFileGivesTheWholeFileBatches) {
   rpn::testing::TempDir tmp;
   for (bool images : {true, false}) {
-    data::Dataset d = data::testing::toy_image_dataset(12);
+    data::Dataset d = rpn::testing::toy_image_dataset(12);
     if (!images) {
       d.info.observation_shape = {d.info.num_objects, 4};
       d.observation.resize(static_cast<size_t>(d.num_steps() * d.info.num_objects * 4));
@@ -338,7 +338,7 @@ TEST(SampleSet, StreamedFileGivesTheWholeFileBatches) {
 // Image batches hand each distinct crop once: rows equal in bytes share one crop, also across
 // episodes (object 0's crop is the same in every episode of the toy image data).
 TEST(SampleSet, ImageBatchesCarryEachDistinctCropOnce) {
-  const data::Dataset d = data::testing::toy_image_dataset(4);
+  const data::Dataset d = rpn::testing::toy_image_dataset(4);
   auto set = SampleSet::create(data::StepStore::from_dataset(d));
   ASSERT_TRUE(set.ok()) << set.error().message;
   std::vector<int64_t> all;

@@ -9,9 +9,9 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "models/synthetic.h"
 #include "rpn/base/check.h"
 #include "rpn/models/batch.h"
+#include "support/synthetic.h"
 
 namespace rpn::models {
 namespace {

@@ -1,8 +1,8 @@
 rpn_add_test(planning_tests SOURCES serialize_test.cc planner_test.cc ground_truth_oracle_test.cc
-  DEPS rpn_planning)
+  DEPS rpn_planning rpn_test_support)
 if(RPN_WITH_TORCH)
   rpn_add_test(planning_learned_tests SOURCES learned_test.cc
-    DEPS rpn_planning_learned rpn_models rpn_envs_grid rpn_eval)
+    DEPS rpn_planning_learned rpn_models rpn_envs_grid rpn_eval rpn_test_support_torch)
 endif()
 if(RPN_WITH_BULLET)
   # The kitchen's oracle rules: symbolic episodes over the meals of all 18 tasks (fast) ...
@@ -14,5 +14,6 @@ if(RPN_WITH_BULLET)
 endif()
 if(RPN_WITH_TORCH AND RPN_WITH_BULLET)
   rpn_add_test(planning_image_net_tests SOURCES image_net_test.cc
-    DEPS rpn_planning_learned rpn_models rpn_train rpn_envs_kitchen rpn_data rpn_eval)
+    DEPS rpn_planning_learned rpn_models rpn_train rpn_envs_kitchen rpn_data rpn_eval
+         rpn_test_support_torch)
 endif()

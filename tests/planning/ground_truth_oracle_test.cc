@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "planning/scripted_oracle.h"
 #include "rpn/planning/planner.h"
 #include "rpn/symbolic/goal_text.h"
+#include "support/scripted_oracle.h"
 
 namespace rpn::planning {
 namespace {
@@ -36,7 +36,7 @@ class GroundTruthTest : public ::testing::Test {
     return std::string(plan_status_name(r.status)) + " " + text(r.subgoal);
   }
 
-  symbolic::DomainPtr d_ = testing::test_domain();
+  symbolic::DomainPtr d_ = rpn::testing::doors_domain({"red", "green", "blue", "yellow"});
   symbolic::SymbolicState state_ = symbolic::SymbolicState(static_cast<size_t>(d_->num_cells()), 0);
   envs::Problem problem_;
 };

@@ -12,7 +12,6 @@
 #include <set>
 #include <string>
 
-#include "planning/learned_fixtures.h"
 #include "rpn/data/recorder.h"
 #include "rpn/data/step_store.h"
 #include "rpn/envs/expert.h"
@@ -21,12 +20,14 @@
 #include "rpn/models/predictor.h"
 #include "rpn/planning/learned/learned_planners.h"
 #include "rpn/train/trainer.h"
+#include "support/learned_fixtures.h"
 #include "test_util.h"
 
 namespace rpn::planning::learned {
 namespace {
 
 using models::ModelKind;
+using namespace rpn::testing;  // NOLINT: the learned fixtures
 
 std::unique_ptr<envs::kitchen::KitchenEnv> make_kitchen(int ingredients, int dishes) {
   envs::kitchen::KitchenEnvOptions o;
@@ -170,29 +171,7 @@ TEST(ImageNet, TrainedModelMatchesLibtorchAndEpisodesAgree) {
   auto fast = load_planner_model(path, *env, false);
   auto slow = load_planner_model(path, *env, true);
   ASSERT_TRUE(fast.ok() && slow.ok());
-  EXPECT_EQ(fast->provenance["evaluator"], "plain-c++");
-  EXPECT_EQ(slow->provenance["evaluator"], "libtorch");
-  auto pf = make_learned_planner(fast->model);
-  auto ps = make_learned_planner(slow->model);
-  ASSERT_TRUE(pf.ok() && ps.ok());
-  for (uint64_t seed = 0; seed < 2; ++seed) {
-    std::vector<std::string> a, b;
-    eval::EpisodeOptions eo;
-    eo.max_planner_calls = 4;
-    auto record = [&](std::vector<std::string>& out) {
-      return [&out, &env](const eval::Decision& dec) {
-        out.push_back(format_plan(*env->domain(), dec.plan));
-      };
-    };
-    ASSERT_TRUE(envs::draw_solvable(*env, seed, 50).ok());
-    eo.on_decision = record(a);
-    auto ra = eval::run_episode(*env, **pf, eo);
-    ASSERT_TRUE(envs::draw_solvable(*env, seed, 50).ok());
-    eo.on_decision = record(b);
-    auto rb = eval::run_episode(*env, **ps, eo);
-    EXPECT_EQ(ra.outcome, rb.outcome);
-    EXPECT_EQ(a, b) << "seed " << seed;
-  }
+  expect_same_episodes(*fast, *slow, *env, {.seeds = 2, .tries = 50, .max_planner_calls = 4});
 }
 
 TEST(ImageNet, RejectsWrongObservations) {

@@ -9,7 +9,6 @@
 
 #include <fstream>
 
-#include "planning/learned_fixtures.h"
 #include "rpn/base/rng.h"
 #include "rpn/envs/expert.h"
 #include "rpn/envs/grid/grid_tasks.h"
@@ -18,21 +17,30 @@
 #include "rpn/models/predictor.h"
 #include "rpn/planning/learned/fast_net.h"
 #include "rpn/planning/learned/learned_planners.h"
+#include "support/learned_fixtures.h"
 #include "test_util.h"
 
 namespace rpn::planning::learned {
 namespace {
 
 using models::ModelKind;
+using namespace rpn::testing;  // NOLINT: the learned fixtures
 
-class LearnedTest : public ::testing::TestWithParam<const char*> {};
+// The grid env of the parameter's task, reset to seed 1, and a temp dir for checkpoints.
+class LearnedTest : public ::testing::TestWithParam<const char*> {
+ protected:
+  void SetUp() override {
+    auto env = envs::grid::make_grid_env(GetParam());
+    ASSERT_TRUE(env.ok());
+    env_ = std::move(*env);
+    env_->reset(1);
+  }
+  rpn::testing::TempDir dir;
+  std::unique_ptr<envs::Env> env_;
+};
 
 TEST_P(LearnedTest, FastEvaluatorMatchesLibtorch) {
-  rpn::testing::TempDir dir;
-  auto env_r = envs::grid::make_grid_env(GetParam());
-  ASSERT_TRUE(env_r.ok());
-  envs::Env& env = **env_r;
-  env.reset(1);
+  envs::Env& env = *env_;
   const auto& d = *env.domain();
   for (ModelKind kind :
        {ModelKind::kRpn, ModelKind::kSsOnly, ModelKind::kRpOnly, ModelKind::kE2e}) {
@@ -57,44 +65,16 @@ TEST_P(LearnedTest, FastEvaluatorMatchesLibtorch) {
 }
 
 TEST_P(LearnedTest, EpisodesAgreeBetweenEvaluators) {
-  rpn::testing::TempDir dir;
-  auto env_r = envs::grid::make_grid_env(GetParam());
-  ASSERT_TRUE(env_r.ok());
-  envs::Env& env = **env_r;
-  env.reset(1);
+  envs::Env& env = *env_;
   for (ModelKind kind :
        {ModelKind::kRpn, ModelKind::kSsOnly, ModelKind::kRpOnly, ModelKind::kE2e}) {
     const auto path = save_model(dir, kind, env, 11);
     auto fast = load_planner_model(path, env, false);
     auto slow = load_planner_model(path, env, true);
     ASSERT_TRUE(fast.ok() && slow.ok());
-    EXPECT_EQ(fast->provenance["evaluator"], "plain-c++");
-    EXPECT_EQ(slow->provenance["evaluator"], "libtorch");
     EXPECT_EQ(fast->provenance["data_sha256"], std::string(64, 'd'));
     EXPECT_EQ(fast->planner_name, models::model_kind_name(kind));
-    auto pf = make_learned_planner(fast->model);
-    auto ps = make_learned_planner(slow->model);
-    ASSERT_TRUE(pf.ok() && ps.ok());
-    for (uint64_t seed = 0; seed < 3; ++seed) {
-      std::vector<std::string> a, b;
-      eval::EpisodeOptions o;
-      o.max_planner_calls = 10;
-      auto record = [&](std::vector<std::string>& out) {
-        return [&out, &env](const eval::Decision& dec) {
-          out.push_back(format_plan(*env.domain(), dec.plan));
-        };
-      };
-      ASSERT_TRUE(envs::draw_solvable(env, seed, 100).ok());
-      o.on_decision = record(a);
-      auto ra = eval::run_episode(env, **pf, o);
-      ASSERT_TRUE(envs::draw_solvable(env, seed, 100).ok());
-      o.on_decision = record(b);
-      auto rb = eval::run_episode(env, **ps, o);
-      EXPECT_EQ(ra.outcome, rb.outcome);
-      EXPECT_EQ(ra.primitive_actions, rb.primitive_actions);
-      // The printed traces include p(reachable) to 3 decimals; identical decisions are required.
-      EXPECT_EQ(a, b) << models::model_kind_name(kind) << " seed " << seed;
-    }
+    expect_same_episodes(*fast, *slow, env, {.seeds = 3, .tries = 100, .max_planner_calls = 10});
   }
 }
 

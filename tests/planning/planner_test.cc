@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "planning/scripted_oracle.h"
 #include "rpn/symbolic/goal_text.h"
+#include "support/scripted_oracle.h"
 
 namespace rpn::planning {
 namespace {
@@ -14,17 +14,20 @@ using testing::ScriptedOracle;
 
 class PlannerTest : public ::testing::Test {
  protected:
-  void SetUp() override {
+  void SetUp() override { make_planner({}); }
+  // planner_ of `config` over a fresh scripted oracle o_ (whose tables the test fills).
+  void make_planner(const RegressionPlanner::Config& config) {
     auto o = std::make_unique<ScriptedOracle>(d_);
-    o_ = o.get();
-    auto p = RegressionPlanner::create(std::move(o), {});
+    auto* raw = o.get();
+    auto p = RegressionPlanner::create(std::move(o), config);
     ASSERT_TRUE(p.ok());
+    o_ = raw;
     planner_ = std::move(*p);
   }
   std::string text(const symbolic::Goal& g) { return symbolic::format_goal(*d_, g); }
   symbolic::Goal g(const char* t) { return testing::goal(*d_, t); }
 
-  symbolic::DomainPtr d_ = testing::test_domain();
+  symbolic::DomainPtr d_ = rpn::testing::doors_domain({"red", "green", "blue", "yellow"});
   ScriptedOracle* o_ = nullptr;
   std::unique_ptr<RegressionPlanner> planner_;
 };
@@ -98,38 +101,32 @@ TEST_F(PlannerTest, MaxIterAfterTenRounds) {
 }
 
 TEST_F(PlannerTest, DepthIsConfigurable) {
-  auto o = std::make_unique<ScriptedOracle>(d_);
-  o->set_rule("Open(door_red)", "Open(door_red)", 0.0f);
   RegressionPlanner::Config c;
   c.options.max_depth = 3;
-  auto p = RegressionPlanner::create(std::move(o), c);
-  ASSERT_TRUE(p.ok());
-  auto r = (*p)->plan_observed(g("Open(door_red)"));
+  make_planner(c);
+  o_->set_rule("Open(door_red)", "Open(door_red)", 0.0f);
+  auto r = planner_->plan_observed(g("Open(door_red)"));
   EXPECT_EQ(r.status, PlanStatus::kMaxIter);
   EXPECT_EQ(r.trace.size(), 3u);
 }
 
 // A precondition over the atom limit ends the plan as No Prec without serializing it (E-16).
 TEST_F(PlannerTest, NoPrecWhenThePreconditionIsTooLarge) {
-  auto o = std::make_unique<ScriptedOracle>(d_);
-  o->set_rule("Open(door_red)", "Open(door_green) & Open(door_blue) & !Locked(door_red)", 0.0f);
-  auto* oracle = o.get();
+  const char* large = "Open(door_green) & Open(door_blue) & !Locked(door_red)";
   RegressionPlanner::Config c;
   c.options.max_precondition_atoms = 2;
-  auto p = RegressionPlanner::create(std::move(o), c);
-  ASSERT_TRUE(p.ok());
-  auto r = (*p)->plan_observed(g("Open(door_red)"));
+  make_planner(c);
+  o_->set_rule("Open(door_red)", large, 0.0f);
+  auto r = planner_->plan_observed(g("Open(door_red)"));
   EXPECT_EQ(r.status, PlanStatus::kNoPrec);
   EXPECT_EQ(r.detail, "precondition of 3 atoms at depth 0 (limit 2)");
   EXPECT_EQ(r.trace.size(), 1u);
-  EXPECT_EQ(oracle->regress_calls, 1);
+  EXPECT_EQ(o_->regress_calls, 1);
   // At the limit it regresses as before.
-  auto o3 = std::make_unique<ScriptedOracle>(d_);
-  o3->set_rule("Open(door_red)", "Open(door_green) & Open(door_blue) & !Locked(door_red)", 0.0f);
   c.options.max_precondition_atoms = 3;
-  auto p3 = RegressionPlanner::create(std::move(o3), c);
-  ASSERT_TRUE(p3.ok());
-  EXPECT_GT((*p3)->plan_observed(g("Open(door_red)")).trace.size(), 1u);
+  make_planner(c);
+  o_->set_rule("Open(door_red)", large, 0.0f);
+  EXPECT_GT(planner_->plan_observed(g("Open(door_red)")).trace.size(), 1u);
   c.options.max_precondition_atoms = 0;
   EXPECT_FALSE(RegressionPlanner::create(std::make_unique<ScriptedOracle>(d_), c).ok());
 }

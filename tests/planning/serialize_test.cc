@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "planning/scripted_oracle.h"
 #include "rpn/symbolic/goal_text.h"
+#include "support/scripted_oracle.h"
 
 namespace rpn::planning {
 namespace {
@@ -29,8 +29,24 @@ class SerializeTest : public ::testing::Test {
     return out;
   }
   symbolic::Goal g(const char* t) { return testing::goal(*d_, t); }
+  // The blocks of serializing `goal` under `options` and its focus, "[a] [b] focus a".
+  std::string order(const char* goal, const SerializeOptions& options) {
+    auto s = serialize_subgoals(o_, g(goal), options);
+    EXPECT_TRUE(s.ok()) << goal;
+    return blocks(s) + " focus " + text(s.focus);
+  }
+  // The orders under `options` of three independent doors, then of red, green and blue once
+  // `from` depends on `to`.
+  std::vector<std::string> two_orders(const SerializeOptions& options, const char* from,
+                                      const char* to) {
+    std::vector<std::string> out = {
+        order("Open(door_blue) & Open(door_yellow) & Open(door_red)", options)};
+    o_.set_dep(from, to);
+    out.push_back(order("Open(door_red) & Open(door_green) & Open(door_blue)", options));
+    return out;
+  }
 
-  symbolic::DomainPtr d_ = testing::test_domain();
+  symbolic::DomainPtr d_ = rpn::testing::doors_domain({"red", "green", "blue", "yellow"});
   ScriptedOracle o_{d_};
   SerializeOptions paper_;
   SerializeOptions reference_{.mode = SerializationMode::kReference};
@@ -54,41 +70,28 @@ TEST_F(SerializeTest, TieBreakPinnedWithADependency) {
   // red depends on blue (one-way): blue must come before red; green is free. Ready at the start:
   // green and blue; green (entity 2) < blue (entity 4), so green goes first, then blue, then red.
   o_.set_dep("Open(door_red)", "Open(door_blue)");
-  auto s = serialize_subgoals(o_, g("Open(door_red) & Open(door_green) & Open(door_blue)"), paper_);
-  ASSERT_TRUE(s.ok());
-  EXPECT_EQ(blocks(s), "[Open(door_green)] [Open(door_blue)] [Open(door_red)]");
-  EXPECT_EQ(text(s.focus), "Open(door_green)");
+  EXPECT_EQ(order("Open(door_red) & Open(door_green) & Open(door_blue)", paper_),
+            "[Open(door_green)] [Open(door_blue)] [Open(door_red)] focus Open(door_green)");
 }
 
 TEST_F(SerializeTest, NetworkxTieBreakGoesHighestFirst) {
   // The reference's networkx 2.8 order: independent doors go highest entity first; with
   // red -> blue, blue still precedes red, and the free green door (generation 0, like red) comes
   // between them: [red, green] then [blue], reversed.
-  const SerializeOptions nx{.tie_break = TieBreak::kNetworkx};
-  auto s = serialize_subgoals(o_, g("Open(door_blue) & Open(door_yellow) & Open(door_red)"), nx);
-  ASSERT_TRUE(s.ok());
-  EXPECT_EQ(blocks(s), "[Open(door_yellow)] [Open(door_blue)] [Open(door_red)]");
-  EXPECT_EQ(text(s.focus), "Open(door_yellow)");
-  o_.set_dep("Open(door_red)", "Open(door_blue)");
-  s = serialize_subgoals(o_, g("Open(door_red) & Open(door_green) & Open(door_blue)"), nx);
-  ASSERT_TRUE(s.ok());
-  EXPECT_EQ(blocks(s), "[Open(door_blue)] [Open(door_green)] [Open(door_red)]");
-  EXPECT_EQ(text(s.focus), "Open(door_blue)");
+  EXPECT_EQ(two_orders({.tie_break = TieBreak::kNetworkx}, "Open(door_red)", "Open(door_blue)"),
+            (std::vector<std::string>{
+                "[Open(door_yellow)] [Open(door_blue)] [Open(door_red)] focus Open(door_yellow)",
+                "[Open(door_blue)] [Open(door_green)] [Open(door_red)] focus Open(door_blue)"}));
 }
 
 TEST_F(SerializeTest, HighestTieBreakTakesTheHighestReadyBlock) {
   // T-13's option: among the blocks whose dependencies are done, the one with the highest atom
-  // index goes first. With red -> blue, blue (ready, above green) first, then green (above red).
-  const SerializeOptions hi{.tie_break = TieBreak::kHighest};
-  auto s = serialize_subgoals(o_, g("Open(door_blue) & Open(door_yellow) & Open(door_red)"), hi);
-  ASSERT_TRUE(s.ok());
-  EXPECT_EQ(blocks(s), "[Open(door_yellow)] [Open(door_blue)] [Open(door_red)]");
-  o_.set_dep("Open(door_blue)", "Open(door_red)");
-  s = serialize_subgoals(o_, g("Open(door_red) & Open(door_green) & Open(door_blue)"), hi);
-  ASSERT_TRUE(s.ok());
-  // blue now waits for red: ready are red and green; green is higher.
-  EXPECT_EQ(blocks(s), "[Open(door_green)] [Open(door_red)] [Open(door_blue)]");
-  EXPECT_EQ(text(s.focus), "Open(door_green)");
+  // index goes first. With blue -> red, blue waits for red: ready are red and green; green is
+  // higher.
+  EXPECT_EQ(two_orders({.tie_break = TieBreak::kHighest}, "Open(door_blue)", "Open(door_red)"),
+            (std::vector<std::string>{
+                "[Open(door_yellow)] [Open(door_blue)] [Open(door_red)] focus Open(door_yellow)",
+                "[Open(door_green)] [Open(door_red)] [Open(door_blue)] focus Open(door_green)"}));
 }
 
 TEST_F(SerializeTest, ProgressTieBreakFinishesWhatWasStarted) {
@@ -128,19 +131,15 @@ TEST_F(SerializeTest, ProgressTieBreakTakesTheStartedBlocksDependenciesNext) {
 
 TEST_F(SerializeTest, DependencyComesFirst) {
   o_.set_dep("Open(door_red)", "Holding(key_blue)");
-  auto s = serialize_subgoals(o_, g("Open(door_red) & Holding(key_blue)"), paper_);
-  ASSERT_TRUE(s.ok());
-  EXPECT_EQ(blocks(s), "[Holding(key_blue)] [Open(door_red)]");
-  EXPECT_EQ(text(s.focus), "Holding(key_blue)");
+  EXPECT_EQ(order("Open(door_red) & Holding(key_blue)", paper_),
+            "[Holding(key_blue)] [Open(door_red)] focus Holding(key_blue)");
 }
 
 TEST_F(SerializeTest, MutualEdgesFormOneBlock) {
   o_.set_mutual("Open(door_red)", "!Locked(door_red)");
-  auto s =
-      serialize_subgoals(o_, g("Open(door_red) & !Locked(door_red) & Open(door_green)"), paper_);
-  ASSERT_TRUE(s.ok());
-  EXPECT_EQ(blocks(s), "[!Locked(door_red) & Open(door_red)] [Open(door_green)]");
-  EXPECT_EQ(text(s.focus), "!Locked(door_red) & Open(door_red)");
+  EXPECT_EQ(order("Open(door_red) & !Locked(door_red) & Open(door_green)", paper_),
+            "[!Locked(door_red) & Open(door_red)] [Open(door_green)] focus !Locked(door_red) & "
+            "Open(door_red)");
 }
 
 TEST_F(SerializeTest, MixedSatisfiedBlockPaperKeepsTheRest) {

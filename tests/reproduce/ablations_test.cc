@@ -9,12 +9,12 @@
 #include <set>
 #include <string>
 
-#include "cli/cli_util.h"
 #include "rpn/base/files.h"
 #include "rpn/data/dataset.h"
 #include "rpn/envs/grid/grid_tasks.h"
 #include "rpn/models/checkpoint.h"
 #include "rpn/reproduce/ablations.h"
+#include "support/cli_util.h"
 
 namespace rpn::reproduce {
 namespace {

@@ -11,13 +11,13 @@
 #include <filesystem>
 #include <map>
 
-#include "cli/cli_util.h"
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
 #include "rpn/envs/grid/grid_tasks.h"
 #include "rpn/envs/kitchen/task_registration.h"
 #include "rpn/reproduce/kitchen_tables.h"
 #include "rpn/reproduce/tables.h"
+#include "support/cli_util.h"
 
 namespace rpn::reproduce {
 namespace {

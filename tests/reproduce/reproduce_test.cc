@@ -11,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "cli/cli_util.h"
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
 #include "rpn/envs/grid/grid_tasks.h"
@@ -19,6 +18,7 @@
 #include "rpn/reproduce/paper.h"
 #include "rpn/reproduce/stage_cache.h"
 #include "rpn/reproduce/tables.h"
+#include "support/cli_util.h"
 
 namespace rpn::reproduce {
 namespace {

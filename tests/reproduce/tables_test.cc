@@ -32,14 +32,23 @@ TEST(PaperGrid, LoadsTheRepositoryFile) {
   EXPECT_TRUE(default_paper_grid_path().string().ends_with("configs/paper/grid.json"));
 }
 
+// Writes `text` to `path` and expects `load(path)` to refuse it with a one-line error naming
+// `needle`.
+template <typename Load>
+void expect_load_error(const std::filesystem::path& path, const std::string& text,
+                       const std::string& needle, Load load) {
+  ASSERT_TRUE(write_file_atomic(path, text).ok());
+  auto r = load(path);
+  ASSERT_FALSE(r.ok()) << text;
+  EXPECT_NE(r.error().message.find(needle), std::string::npos) << r.error().message;
+  EXPECT_EQ(r.error().message.find('\n'), std::string::npos) << r.error().message;
+}
+
 TEST(PaperGrid, BadFilesAreOneLineErrors) {
   rpn::testing::TempDir dir;
   auto check = [&](const std::string& text, const std::string& needle) {
-    ASSERT_TRUE(write_file_atomic(dir / "p.json", text).ok());
-    auto g = load_paper_grid(dir / "p.json");
-    ASSERT_FALSE(g.ok()) << text;
-    EXPECT_NE(g.error().message.find(needle), std::string::npos) << g.error().message;
-    EXPECT_EQ(g.error().message.find('\n'), std::string::npos) << g.error().message;
+    expect_load_error(dir / "p.json", text, needle,
+                      [](const auto& p) { return load_paper_grid(p); });
   };
   check("{", "not JSON");
   check("[]", "not a JSON object");
@@ -76,14 +85,20 @@ json fake_eval(double success, double se, double max_step) {
           {"sha256", "00"}};
 }
 
+// The table rows: every learned planner, then the oracle.
+std::vector<std::string> planner_rows() {
+  std::vector<std::string> rows = learned_planners();
+  rows.push_back("oracle");
+  return rows;
+}
+
 TEST(BuildTables, EveryColumnAndPlannerOursBesideThePaper) {
   TableInputs in;
   in.scale = tiny_scale();
   auto paper = load_paper_grid(rpn::testing::source_dir() / "configs/paper/grid.json");
   ASSERT_TRUE(paper.ok());
   in.paper = *paper;
-  std::vector<std::string> rows = learned_planners();
-  rows.push_back("oracle");
+  const std::vector<std::string> rows = planner_rows();
   for (const auto& c : grid_columns()) {
     for (size_t p = 0; p < rows.size(); ++p) {
       const double s = rows[p] == "oracle" ? 1.0 : 0.1 * static_cast<double>(p + 1);
@@ -138,25 +153,19 @@ TEST(BuildTables, EveryColumnAndPlannerOursBesideThePaper) {
   const std::string& md = t->markdown;
   for (const auto& c : grid_columns()) EXPECT_NE(md.find(c.title), std::string::npos) << c.title;
   EXPECT_NE(md.find("| RPN | 40.0 ± 2.0 † |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| RPN (paper) | 99.1 | 91.9 | 64.3 | 98.7 | 99.9 | 98.8 |"),
-            std::string::npos);
-  EXPECT_NE(md.find("| Oracle | 100.0 ± 2.0 |"), std::string::npos);
-  EXPECT_NE(md.find("21 k-d + 19 d-g of 40"), std::string::npos);
-  EXPECT_NE(md.find("| E2E (paper) | 0.0 | / | / | / | 0.3 | 92.6 | 7.1 |"), std::string::npos);
+  rpn::testing::expect_contains(
+      md, {"| RPN (paper) | 99.1 | 91.9 | 64.3 | 98.7 | 99.9 | 98.8 |", "| Oracle | 100.0 ± 2.0 |",
+           "21 k-d + 19 d-g of 40", "| E2E (paper) | 0.0 | / | / | / | 0.3 | 92.6 | 7.1 |"});
 
   const std::string& html = t->html;
   // One success-against-D figure with every planner and the paper's diamonds, the RoomGoal one,
   // the stacked D=6 breakdown, the log-scale training loss with its chosen epoch.
-  EXPECT_NE(html.find("DoorKey: success against doors to open D"), std::string::npos);
-  EXPECT_NE(html.find("RoomGoal: success per task"), std::string::npos);
-  EXPECT_NE(html.find("<title>RPN 6: 40 ± 2</title>"), std::string::npos);
-  EXPECT_NE(html.find("<title>RPN (paper) 6: 64.3</title>"), std::string::npos);
-  EXPECT_NE(html.find("<title>Oracle 4: 100 ± 2</title>"), std::string::npos);
-  EXPECT_NE(html.find("DoorKey D=6: outcome of every episode"), std::string::npos);
-  EXPECT_NE(html.find("RPN paper: Max Step 3.3 %"), std::string::npos);
-  EXPECT_NE(html.find("doorkey models: loss per epoch (log scale)"), std::string::npos);
-  EXPECT_NE(html.find("<title>RPN chosen epoch 1: 2.5</title>"), std::string::npos);
-  EXPECT_NE(html.find("Made by `rpn reproduce grid`"), std::string::npos);
+  rpn::testing::expect_contains(
+      html, {"DoorKey: success against doors to open D", "RoomGoal: success per task",
+             "<title>RPN 6: 40 ± 2</title>", "<title>RPN (paper) 6: 64.3</title>",
+             "<title>Oracle 4: 100 ± 2</title>", "DoorKey D=6: outcome of every episode",
+             "RPN paper: Max Step 3.3 %", "doorkey models: loss per epoch (log scale)",
+             "<title>RPN chosen epoch 1: 2.5</title>", "Made by `rpn reproduce grid`"});
   // The old per-planner bar charts are gone.
   EXPECT_EQ(html.find("RPN: success (%)"), std::string::npos);
   // Links to the data: evaluations, the paper's numbers, metrics, the episode viewer.
@@ -200,27 +209,22 @@ TEST(PaperKitchen, BadFilesAreOneLineErrors) {
   rpn::testing::TempDir dir;
   const std::string head = R"({"trials_per_task": 1000, "seeds": 5, "columns": ["a"], )";
   auto check = [&](const std::string& text, const std::string& needle) {
-    ASSERT_TRUE(write_file_atomic(dir / "p.json", text).ok());
-    auto k = load_paper_kitchen(dir / "p.json");
-    ASSERT_FALSE(k.ok()) << text;
-    EXPECT_NE(k.error().message.find(needle), std::string::npos) << k.error().message;
-    EXPECT_EQ(k.error().message.find('\n'), std::string::npos) << k.error().message;
+    expect_load_error(dir / "p.json", text, needle,
+                      [](const auto& p) { return load_paper_kitchen(p); });
+  };
+  // A file whose only fault is RPN's success row `row`.
+  auto check_success = [&](const std::string& row, const std::string& needle) {
+    check(head + R"("success": {"rpn": )" + row +
+              R"(}, "success_se": {"rpn": [1]}, "completion": {"rpn": [1]}})",
+          needle);
   };
   check("{", "not JSON");
   check(R"({"columns": ["a"]})", "'trials_per_task'");
   check(head + R"("success": {"rpn": [1]}, "success_se": {"rpn": [1]}})", "'completion'");
-  check(head + R"("success": {"rpn": ["~1"]}, "success_se": {"rpn": [1]},
-                  "completion": {"rpn": [1]}})",
-        "neither a number nor a bound");
-  check(head + R"("success": {"rpn": ["<0.1x"]}, "success_se": {"rpn": [1]},
-                  "completion": {"rpn": [1]}})",
-        "neither a number nor a bound");
-  check(head + R"("success": {"rpn": [1, 2]}, "success_se": {"rpn": [1]},
-                  "completion": {"rpn": [1]}})",
-        "1 values");
-  check(head + R"("success": {"rpn": ["<101"]}, "success_se": {"rpn": [1]},
-                  "completion": {"rpn": [1]}})",
-        "outside [0, 100]");
+  check_success(R"(["~1"])", "neither a number nor a bound");
+  check_success(R"(["<0.1x"])", "neither a number nor a bound");
+  check_success(R"([1, 2])", "1 values");
+  check_success(R"(["<101"])", "outside [0, 100]");
   check(head + R"("success": {"rpn": [1]}, "success_se": {"e2e": [1]},
                   "completion": {"rpn": [1]}})",
         "planner 'rpn'");
@@ -259,8 +263,7 @@ TEST(BuildKitchenTables, PaperColumnsBreakdownAndSweep) {
   auto paper = load_paper_kitchen(rpn::testing::source_dir() / "configs/paper/kitchen.json");
   ASSERT_TRUE(paper.ok());
   in.paper = *paper;
-  std::vector<std::string> rows = learned_planners();
-  rows.push_back("oracle");
+  const std::vector<std::string> rows = planner_rows();
   for (const auto& c : kitchen_columns()) {
     for (const auto& p : rows) in.evals[c.task + " " + p] = fake_kitchen_eval(0.985, 0.988);
   }

@@ -2,13 +2,13 @@
 
 #include <gtest/gtest.h>
 
-#include "symbolic/test_domains.h"
+#include "support/domains.h"
 
 namespace rpn::symbolic {
 namespace {
 
 TEST(Domain, UnaryDomainHasOneEntityPerObject) {
-  auto d = testing::doors_domain();
+  auto d = rpn::testing::doors_domain({"red", "blue"});
   EXPECT_EQ(d->num_objects(), 4);
   EXPECT_EQ(d->num_entities(), 4);
   EXPECT_EQ(d->num_predicates(), 5);
@@ -17,7 +17,7 @@ TEST(Domain, UnaryDomainHasOneEntityPerObject) {
 }
 
 TEST(Domain, BinaryPredicateAddsAllOrderedPairsIMajor) {
-  auto d = testing::kitchen_like_domain();
+  auto d = rpn::testing::kitchenette_domain();
   EXPECT_EQ(d->num_entities(), 3 + 9);
   // (i, j) at N + i*N + j, self pairs included (learning.md 1.2).
   EXPECT_EQ(d->pair_entity(0, 1), 3 + 0 * 3 + 1);
@@ -27,7 +27,7 @@ TEST(Domain, BinaryPredicateAddsAllOrderedPairsIMajor) {
 }
 
 TEST(Domain, LookupsByTextAndCodeName) {
-  auto d = testing::doors_domain();
+  auto d = rpn::testing::doors_domain({"red", "blue"});
   EXPECT_EQ(d->find_predicate("Open"), 1);
   EXPECT_EQ(d->find_predicate("is_open"), 1);
   EXPECT_FALSE(d->find_predicate("open").has_value());

@@ -2,13 +2,13 @@
 
 #include <gtest/gtest.h>
 
-#include "symbolic/test_domains.h"
+#include "support/domains.h"
 
 namespace rpn::symbolic {
 namespace {
 
 TEST(Goal, CanonicalOrderAndErrors) {
-  auto d = testing::doors_domain();
+  auto d = rpn::testing::doors_domain({"red", "blue"});
   auto g = Goal::make(*d, {{2, 1, true}, {0, 1, true}, {0, 0, false}});
   ASSERT_TRUE(g.ok());
   EXPECT_EQ(g->atoms()[0], (Atom{0, 0, false}));
@@ -19,7 +19,7 @@ TEST(Goal, CanonicalOrderAndErrors) {
 }
 
 TEST(Goal, ThreeClassEncodingAndBack) {
-  auto d = testing::doors_domain();
+  auto d = rpn::testing::doors_domain({"red", "blue"});
   auto g = *Goal::make(*d, {{0, 1, true}, {0, 0, false}});
   const auto classes = g.to_classes(*d);
   ASSERT_EQ(classes.size(), 20u);
@@ -39,7 +39,7 @@ TEST(Goal, ThreeClassEncodingAndBack) {
 }
 
 TEST(Goal, DecodeScoresUsesTrueChannelAndNullChannel) {
-  auto d = testing::doors_domain();
+  auto d = rpn::testing::doors_domain({"red", "blue"});
   std::vector<float> scores(60, 0.0f);
   for (size_t c = 0; c < 20; ++c) scores[3 * c + 2] = 1.0f;  // all Null
   scores[5 * 3 + 0] = 0.1f;  // cell 5 = (entity 1, Locked): mask 0.9, value 0.2 -> False
@@ -51,7 +51,7 @@ TEST(Goal, DecodeScoresUsesTrueChannelAndNullChannel) {
 }
 
 TEST(Goal, HoldsOnState) {
-  auto d = testing::doors_domain();
+  auto d = rpn::testing::doors_domain({"red", "blue"});
   SymbolicState s(20, 0);
   auto g = *Goal::make(*d, {{0, 1, true}, {0, 0, false}});
   EXPECT_FALSE(g.holds(s, *d));

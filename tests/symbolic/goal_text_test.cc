@@ -3,13 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "rpn/base/rng.h"
-#include "symbolic/test_domains.h"
+#include "support/domains.h"
 
 namespace rpn::symbolic {
 namespace {
 
 TEST(GoalText, ParsesThePapersNotation) {
-  auto d = testing::doors_domain();
+  auto d = rpn::testing::doors_domain({"red", "blue"});
   auto g = parse_goal(*d, "Open(door_red) & !Locked(door_red)");
   ASSERT_TRUE(g.ok()) << g.error().message;
   EXPECT_EQ(g->size(), 2u);
@@ -23,7 +23,7 @@ TEST(GoalText, ParsesThePapersNotation) {
 }
 
 TEST(GoalText, BinaryPredicatesTakeOrderedPairs) {
-  auto d = testing::kitchen_like_domain();
+  auto d = rpn::testing::kitchenette_domain();
   auto g = parse_goal(*d, "On(tomato, pot) & Cooked(tomato)");
   ASSERT_TRUE(g.ok()) << g.error().message;
   EXPECT_EQ(format_goal(*d, *g), "Cooked(tomato) & On(tomato, pot)");
@@ -39,7 +39,7 @@ void expect_error(const Domain& d, const std::string& text, const std::string& f
 }
 
 TEST(GoalText, ErrorsNameThePositionAndTheProblem) {
-  auto d = testing::doors_domain();
+  auto d = rpn::testing::doors_domain({"red", "blue"});
   expect_error(*d, "", "empty");
   expect_error(*d, "Open door_red", "column 6: expected '(' after 'Open'");
   expect_error(*d, "Opn(door_red)", "unknown predicate 'Opn' (valid: Locked, Open, On, Holding");
@@ -50,14 +50,14 @@ TEST(GoalText, ErrorsNameThePositionAndTheProblem) {
   expect_error(*d, "Open(door_red) &", "at the end: expected a predicate name");
   expect_error(*d, "Open(door_red) Open(key_red)", "column 16: expected '&'");
   expect_error(*d, "Open(door_red", "at the end: expected ',' or ')'");
-  auto k = testing::kitchen_like_domain();
+  auto k = rpn::testing::kitchenette_domain();
   expect_error(*k, "On(tomato)", "'On' takes 2 objects, got 1");
   expect_error(*k, "On(tomato, tomato)",
                "column 1: 'On' relates two different objects, got 'tomato' twice");
 }
 
 TEST(GoalText, RandomGoalsRoundTrip) {
-  for (const auto& d : {testing::doors_domain(), testing::kitchen_like_domain()}) {
+  for (const auto& d : {rpn::testing::doors_domain({"red", "blue"}), rpn::testing::kitchenette_domain()}) {
     Rng rng(11);
     for (int trial = 0; trial < 2000; ++trial) {
       std::vector<uint8_t> classes(static_cast<size_t>(d->num_cells()), kNull);

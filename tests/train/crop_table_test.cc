@@ -6,11 +6,11 @@
 
 #include <cstring>
 
-#include "models/synthetic.h"
 #include "rpn/base/check.h"
 #include "rpn/models/batch.h"
 #include "rpn/models/modules.h"
 #include "rpn/train/losses.h"
+#include "support/synthetic.h"
 
 namespace rpn::models {
 namespace {

@@ -17,6 +17,14 @@ void copy_parameters(models::Mlp& a, models::Mlp& b) {
   for (size_t i = 0; i < pa.size(); ++i) pb[i].copy_(pa[i]);
 }
 
+// One cross-entropy step of `net` under `opt` on x (B x in) and y (B class indices).
+template <typename Optimizer>
+void train_step(models::Mlp& net, Optimizer& opt, const torch::Tensor& x, const torch::Tensor& y) {
+  opt.zero_grad();
+  torch::nn::functional::cross_entropy(net->forward(x), y).backward();
+  opt.step();
+}
+
 TEST(FlatAdam, MatchesTorchAdam) {
   torch::manual_seed(3);
   models::Mlp a(models::MlpOptions{7, 3, {16, 16}});
@@ -27,12 +35,8 @@ TEST(FlatAdam, MatchesTorchAdam) {
   for (int step = 0; step < 30; ++step) {
     auto x = torch::randn({32, 7});
     auto y = torch::randint(0, 3, {32});
-    ref.zero_grad();
-    torch::nn::functional::cross_entropy(a->forward(x), y).backward();
-    ref.step();
-    flat.zero_grad();
-    torch::nn::functional::cross_entropy(b->forward(x), y).backward();
-    flat.step();
+    train_step(a, ref, x, y);
+    train_step(b, flat, x, y);
   }
   auto pa = a->parameters(), pb = b->parameters();
   double worst = 0;
@@ -58,12 +62,8 @@ TEST(FlatAdam, FrozenParametersStayPut) {
   for (int step = 0; step < 5; ++step) {
     auto x = torch::randn({16, 5});
     auto y = torch::randint(0, 3, {16});
-    flat.zero_grad();
-    torch::nn::functional::cross_entropy(a->forward(x), y).backward();
-    flat.step();
-    ref.zero_grad();
-    torch::nn::functional::cross_entropy(b->forward(x), y).backward();
-    ref.step();
+    train_step(a, flat, x, y);
+    train_step(b, ref, x, y);
   }
   auto pa = a->named_parameters();
   EXPECT_TRUE(pa["0.weight"].equal(w0));

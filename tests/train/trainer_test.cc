@@ -9,11 +9,11 @@
 #include <cmath>
 #include <fstream>
 
-#include "models/synthetic.h"
 #include "rpn/models/batch.h"
 #include "rpn/models/checkpoint.h"
 #include "rpn/models/modules.h"
 #include "rpn/train/losses.h"
+#include "support/synthetic.h"
 #include "test_util.h"
 
 namespace rpn::train {
@@ -22,24 +22,24 @@ namespace {
 using models::ModelKind;
 
 TrainInputs inputs(bool images = false) {
-  models::testing::SyntheticSpec spec;
+  rpn::testing::SyntheticSpec spec;
   spec.images = images;
   spec.pairs = images;
   spec.episodes = images ? 6 : 24;
   spec.steps = 8;
   TrainInputs in;
-  in.train = *data::StepStore::from_episodes(models::testing::synthetic_episodes(spec),
-                                             models::testing::synthetic_entities(spec),
+  in.train = *data::StepStore::from_episodes(rpn::testing::synthetic_episodes(spec),
+                                             rpn::testing::synthetic_entities(spec),
                                              spec.predicates);
   spec.seed = 2;
   spec.episodes = 6;
-  in.val = *data::StepStore::from_episodes(models::testing::synthetic_episodes(spec),
-                                           models::testing::synthetic_entities(spec),
+  in.val = *data::StepStore::from_episodes(rpn::testing::synthetic_episodes(spec),
+                                           rpn::testing::synthetic_entities(spec),
                                            spec.predicates);
   in.domain = "synthetic";
   in.task = "synthetic";
   in.num_objects = spec.num_objects;
-  in.num_entities = models::testing::synthetic_entities(spec);
+  in.num_entities = rpn::testing::synthetic_entities(spec);
   in.num_predicates = spec.predicates;
   in.train_sha256 = "t";
   in.val_sha256 = "v";

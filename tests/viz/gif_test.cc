@@ -197,24 +197,28 @@ TEST(Gif, WriterWritesAFile) {
   EXPECT_FALSE(read_gif(dir / "missing.gif").ok());
 }
 
+// Whether /usr/bin/python3 can import PIL (python3-pil).
+bool has_pil() { return std::system("/usr/bin/python3 -c 'import PIL' >/dev/null 2>&1") == 0; }
+
+// Writes the Python script `text` to `path`; returns the path.
+std::string write_script(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path.string();
+}
+
 // An independent check with PIL (python3-pil), skipped when it is not installed: frame count,
 // size, loop, delay and every pixel of every frame (as a SHA-256), on files that cross LZW code-
 // width changes, table resets and the cube palette.
 TEST(Gif, PillowReadsOurFiles) {
-  if (std::system("/usr/bin/python3 -c 'import PIL' >/dev/null 2>&1") != 0) {
-    GTEST_SKIP() << "/usr/bin/python3 has no PIL";
-  }
+  if (!has_pil()) GTEST_SKIP() << "/usr/bin/python3 has no PIL";
   rpn::testing::TempDir dir;
-  const std::string script = (dir / "check.py").string();
-  {
-    std::ofstream py(script);
-    py << "import hashlib, sys\nfrom PIL import Image, ImageSequence\n"
-          "im = Image.open(sys.argv[1])\n"
-          "print(im.n_frames, im.size[0], im.size[1], im.info.get('loop'), "
-          "im.info.get('duration'))\n"
-          "for f in ImageSequence.Iterator(im):\n"
-          "    print(hashlib.sha256(f.convert('RGB').tobytes()).hexdigest())\n";
-  }
+  const std::string script = write_script(dir / "check.py", R"(import hashlib, sys
+from PIL import Image, ImageSequence
+im = Image.open(sys.argv[1])
+print(im.n_frames, im.size[0], im.size[1], im.info.get('loop'), im.info.get('duration'))
+for f in ImageSequence.Iterator(im):
+    print(hashlib.sha256(f.convert('RGB').tobytes()).hexdigest())
+)");
   struct Case {
     std::vector<Image> frames;
     bool exact;
@@ -267,22 +271,18 @@ TEST(Gif, PillowReadsOurFiles) {
 // Our decoder on a file from an independent encoder: Pillow writes an interlaced GIF with a
 // 16-colour palette (LZW minimum code size 4) and the raw RGB it encodes.
 TEST(Gif, DecodesPillowsInterlacedFile) {
-  if (std::system("/usr/bin/python3 -c 'import PIL' >/dev/null 2>&1") != 0) {
-    GTEST_SKIP() << "/usr/bin/python3 has no PIL";
-  }
+  if (!has_pil()) GTEST_SKIP() << "/usr/bin/python3 has no PIL";
   rpn::testing::TempDir dir;
-  const std::string script = (dir / "make.py").string();
-  {
-    std::ofstream py(script);
-    py << "import sys\nfrom PIL import Image\n"
-          "im = Image.new('P', (37, 23))\n"
-          "pal = []\n"
-          "for i in range(16): pal += [i * 16, 255 - i * 16, (i * 7) % 256]\n"
-          "im.putpalette(pal)\n"
-          "im.putdata([(x * 3 + y * 5) % 16 for y in range(23) for x in range(37)])\n"
-          "im.save(sys.argv[1] + '/p.gif', interlace=True)\n"
-          "open(sys.argv[1] + '/p.rgb', 'wb').write(im.convert('RGB').tobytes())\n";
-  }
+  const std::string script = write_script(dir / "make.py", R"(import sys
+from PIL import Image
+im = Image.new('P', (37, 23))
+pal = []
+for i in range(16): pal += [i * 16, 255 - i * 16, (i * 7) % 256]
+im.putpalette(pal)
+im.putdata([(x * 3 + y * 5) % 16 for y in range(23) for x in range(37)])
+im.save(sys.argv[1] + '/p.gif', interlace=True)
+open(sys.argv[1] + '/p.rgb', 'wb').write(im.convert('RGB').tobytes())
+)");
   ASSERT_EQ(std::system(("/usr/bin/python3 " + script + " " + dir.path().string()).c_str()), 0);
   Result<GifAnimation> anim = read_gif(dir / "p.gif");
   ASSERT_TRUE(anim.ok()) << anim.error().message;

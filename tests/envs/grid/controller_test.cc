@@ -154,39 +154,34 @@ TEST(Macro, BadGoalCases) {
   put_key(w, kRG, kBlue, 6, 10);
   w.place_object(floor_object(kRed), 2, 2);
   w.set_agent(6, 5, 3);
+  // Expects `status` for each goal text.
+  auto expect_status = [&](MacroStatus status, std::initializer_list<const char*> goals) {
+    for (const char* g : goals) EXPECT_EQ(status_of(w, d, g), status) << g;
+  };
   // G5: a Missing atom, or any atom on a missing object (key_red was never placed).
-  EXPECT_EQ(status_of(w, d, "Missing(key_blue)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "Holding(key_red)"), MacroStatus::kBadGoal);
+  expect_status(MacroStatus::kBadGoal, {"Missing(key_blue)", "Holding(key_red)"});
   // Check 2: Open(True) / Locked(False) need a door that is not open.
-  EXPECT_EQ(status_of(w, d, "Open(door_red)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "Open(key_green)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "!Locked(door_red) & Open(door_red)"), MacroStatus::kBadGoal);
-  // Check 4: On needs something that can be stood on.
-  EXPECT_EQ(status_of(w, d, "On(door_blue)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "On(key_green)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "On(door_red)"), MacroStatus::kOk);  // an open door is fine
+  expect_status(MacroStatus::kBadGoal,
+                {"Open(door_red)", "Open(key_green)", "!Locked(door_red) & Open(door_red)"});
+  // Check 4: On needs something that can be stood on; an open door is fine.
+  expect_status(MacroStatus::kBadGoal, {"On(door_blue)", "On(key_green)"});
+  expect_status(MacroStatus::kOk, {"On(door_red)"});
   // Check 3: Holding needs a key.
-  EXPECT_EQ(status_of(w, d, "Holding(door_blue)"), MacroStatus::kBadGoal);
+  expect_status(MacroStatus::kBadGoal, {"Holding(door_blue)"});
   // No recognised form: Locked(True), Holding(False), lone !Locked, On(False), two atoms.
-  EXPECT_EQ(status_of(w, d, "Locked(door_blue)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "!Holding(key_green)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "!Locked(door_blue)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "!On(floor_red)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "Open(door_blue) & Holding(key_green)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "Open(door_blue) & !Locked(door_green)"), MacroStatus::kBadGoal);
+  expect_status(MacroStatus::kBadGoal,
+                {"Locked(door_blue)", "!Holding(key_green)", "!Locked(door_blue)", "!On(floor_red)",
+                 "Open(door_blue) & Holding(key_green)", "Open(door_blue) & !Locked(door_green)"});
   PosePlanner planner;
   EXPECT_EQ(plan_macro(w, d, symbolic::Goal{}, planner).status, MacroStatus::kBadGoal);
   // Holding while the hand is full (even the key already held) is Bad Goal.
   w.set_agent(6, 3, 3);
   w.step(kPickup);
   ASSERT_EQ(w.carrying(), key_object(kRG, kGreen));
-  EXPECT_EQ(status_of(w, d, "Holding(key_green)"), MacroStatus::kBadGoal);
-  EXPECT_EQ(status_of(w, d, "Holding(key_blue)"), MacroStatus::kBadGoal);
-  // Acceptable forms.
-  EXPECT_EQ(status_of(w, d, "Open(door_blue)"), MacroStatus::kOk);
-  EXPECT_EQ(status_of(w, d, "Open(door_green) & !Locked(door_green)"), MacroStatus::kOk);
-  EXPECT_EQ(status_of(w, d, "!Open(door_red)"), MacroStatus::kOk);  // toggles it shut
-  EXPECT_EQ(status_of(w, d, "On(floor_red)"), MacroStatus::kOk);
+  expect_status(MacroStatus::kBadGoal, {"Holding(key_green)", "Holding(key_blue)"});
+  // Acceptable forms ("!Open(door_red)" toggles it shut).
+  expect_status(MacroStatus::kOk, {"Open(door_blue)", "Open(door_green) & !Locked(door_green)",
+                                   "!Open(door_red)", "On(floor_red)"});
 }
 
 TEST(Macro, ControllerFailureWhenBoxedIn) {
@@ -236,10 +231,7 @@ TEST(Macro, ControllersNeverOpenDoors) {
 
 TEST(Macro, KeyDoorSequence) {
   const auto& d = *doorkey_domain();
-  GridWorld w = blank_world(kDK);
-  put_door(w, kDK, kBlue, 9, 5, false, true);
-  put_key(w, kDK, kBlue, 3, 7);
-  w.set_agent(5, 5, 0);
+  GridWorld w = locked_door_world(kBlue, 9, 5, 3, 7);
   PosePlanner planner;
   // Opening a locked door without its key: goto + toggle, a silent no-op (7.3 consequence).
   MacroPlan p = plan_macro(w, d, goal(d, "Open(door_blue) & !Locked(door_blue)"), planner);

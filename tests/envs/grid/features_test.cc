@@ -121,10 +121,7 @@ TEST(GridSymbolic, StateRows) {
 
 TEST(GridSymbolic, GoalEncodingsOnHandMadeStates) {
   const auto& d = *doorkey_domain();
-  GridWorld w = blank_world(kDK);
-  put_door(w, kDK, kRed, 6, 5, false, true);
-  put_key(w, kDK, kRed, 4, 5);
-  w.set_agent(5, 5, 0);
+  GridWorld w = locked_door_world(kRed, 6, 5, 4, 5);
   auto goal = symbolic::parse_goal(d, "Open(door_red) & !Locked(door_red)");
   ASSERT_TRUE(goal.ok());
   // Classes: door_red is entity 0, Locked predicate 0 -> class 0, Open predicate 1 -> class 1.

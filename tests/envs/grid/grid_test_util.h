@@ -42,4 +42,14 @@ inline void put_key(GridWorld& w, Layout l, int t, int x, int y) {
   w.place_object(key_object(l, t), x, y);
 }
 
+// A blank DoorKey world with the locked door of colour t at (door_x, door_y), its key at
+// (key_x, key_y) and the agent at (5, 5) facing east.
+inline GridWorld locked_door_world(int t, int door_x, int door_y, int key_x, int key_y) {
+  GridWorld w = blank_world(Layout::kDoorKey);
+  put_door(w, Layout::kDoorKey, t, door_x, door_y, false, true);
+  put_key(w, Layout::kDoorKey, t, key_x, key_y);
+  w.set_agent(5, 5, 0);
+  return w;
+}
+
 }  // namespace rpn::envs::grid::testing

@@ -6,22 +6,29 @@
 
 #include <cmath>
 
-#include "cli/cli_util.h"
 #include "rpn/base/files.h"
 #include "rpn/data/dataset.h"
 #include "rpn/viz/gif.h"
 #include "rpn/viz/png.h"
+#include "support/cli_util.h"
 
 namespace rpn::testing {
 namespace {
 
+// `rpn render --episode` of kitchen-i3-d2 at `seed` to dir/<name>.png (with <name>-crops.png and
+// <name>.gif beside it), expected to succeed.
+RunResult render_episode(const TempDir& dir, const std::string& seed, const std::string& name) {
+  const auto out = (dir / (name + ".png")).string();
+  auto r = run_rpn({"render", "--task", "kitchen-i3-d2", "--seed", seed, "--out", out, "--episode"},
+                   dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return r;
+}
+
 TEST(KitchenCli, RenderWritesImageCropsAndEpisode) {
   TempDir dir;
-  const auto out = (dir / "scene.png").string();
-  const auto r =
-      run_rpn({"render", "--task", "kitchen-i3-d2", "--seed", "0", "--out", out, "--episode"}, dir);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  auto img = viz::read_png(out);
+  render_episode(dir, "0", "scene");
+  auto img = viz::read_png(dir / "scene.png");
   ASSERT_TRUE(img.ok());
   EXPECT_EQ(img->width, 320);
   EXPECT_EQ(img->height, 240);
@@ -40,12 +47,9 @@ TEST(KitchenCli, RenderWritesImageCropsAndEpisode) {
 // sheet show the redrawn instance that the GIF animates, and the final crops differ.
 TEST(KitchenCli, RenderEpisodeShowsTheInstanceItAnimates) {
   TempDir dir;
-  const auto out = (dir / "r.png").string();
-  const auto r =
-      run_rpn({"render", "--task", "kitchen-i3-d2", "--seed", "2", "--out", out, "--episode"}, dir);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto r = render_episode(dir, "2", "r");
   EXPECT_NE(r.out.find("(1 unsolvable instance redrawn first)"), std::string::npos) << r.out;
-  auto img = viz::read_png(out);
+  auto img = viz::read_png(dir / "r.png");
   auto gif = viz::read_gif(dir / "r.gif");
   ASSERT_TRUE(img.ok() && gif.ok());
   // The GIF's palette is lossy (> 256 colours): compare the first frame to the PNG loosely, and

@@ -1,37 +1,10 @@
-#pragma once
-// Hand-built demonstration records for the model and trainer tests: small episodes whose labels
-// follow the layout of records.h (levels, focus, satisfied and dependency rows), with a learnable
-// structure (the state bits determine the labels) so that short training runs can be checked.
-
-#include <cstdint>
-#include <memory>
-#include <vector>
+#include "support/synthetic.h"
 
 #include "rpn/base/rng.h"
-#include "rpn/data/records.h"
 
-namespace rpn::models::testing {
+namespace rpn::testing {
 
-struct SyntheticSpec {
-  int num_objects = 4;  // N
-  int features = 6;     // D (raw rows) -- ignored for images
-  bool images = false;  // (N x 24 x 24 x 3) crops instead of rows
-  bool pairs = false;   // E = N + N^2 instead of N
-  int predicates = 5;   // P
-  int episodes = 8;
-  int steps = 6;  // per episode, including the final done step
-  uint64_t seed = 1;
-};
-
-inline int synthetic_entities(const SyntheticSpec& s) {
-  return s.pairs ? s.num_objects + s.num_objects * s.num_objects : s.num_objects;
-}
-
-// Every step: L in 1..3 levels; level l's goal is one atom on entity (k + l) % E with predicate
-// (k + l) % P where k = the object whose row starts with 1 (state bit 0); the focus is that atom;
-// reachable only at the leaf; satisfied rows one per level (label = state bit 1 of the object);
-// dependency rows: none when L == 1, else one pair of the level-0 atom with itself shifted.
-inline std::vector<data::Episode> synthetic_episodes(const SyntheticSpec& s) {
+std::vector<data::Episode> synthetic_episodes(const SyntheticSpec& s) {
   const int n = s.num_objects, e = synthetic_entities(s), p = s.predicates;
   const size_t cells = static_cast<size_t>(e * p);
   std::vector<data::Episode> out;
@@ -97,8 +70,8 @@ inline std::vector<data::Episode> synthetic_episodes(const SyntheticSpec& s) {
   return out;
 }
 
-inline std::shared_ptr<const std::vector<data::Episode>> shared_episodes(const SyntheticSpec& s) {
+std::shared_ptr<const std::vector<data::Episode>> shared_episodes(const SyntheticSpec& s) {
   return std::make_shared<const std::vector<data::Episode>>(synthetic_episodes(s));
 }
 
-}  // namespace rpn::models::testing
+}  // namespace rpn::testing

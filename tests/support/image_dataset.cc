@@ -1,22 +1,15 @@
-#pragma once
-// A toy dataset with image observations (N x 4 x 4 x 3): the toy env's labels with crops that
-// repeat from step to step as kitchen crops do (object o's crop changes every o + 1 steps), and
-// object 0's crop equal in every episode (a byte-identical crop shared across episodes).
+#include "support/image_dataset.h"
 
-#include <cstdint>
 #include <utility>
-#include <vector>
 
-#include "data/toy_env.h"
 #include "rpn/base/rng.h"
-#include "rpn/data/dataset.h"
 #include "rpn/data/recorder.h"
+#include "support/toy_env.h"
 
-namespace rpn::data::testing {
+namespace rpn::testing {
 
-// The toy env's dataset attributes with the given per-step observation shape.
-inline DatasetInfo toy_info_with_shape(const envs::Env& env, std::vector<int64_t> shape) {
-  DatasetInfo info;
+data::DatasetInfo toy_info_with_shape(const envs::Env& env, std::vector<int64_t> shape) {
+  data::DatasetInfo info;
   info.task = env.task().name;
   info.domain = env.task().domain;
   info.num_objects = env.domain()->num_objects();
@@ -31,17 +24,18 @@ inline DatasetInfo toy_info_with_shape(const envs::Env& env, std::vector<int64_t
   return info;
 }
 
-inline DatasetInfo toy_image_info(const envs::Env& env) {
+data::DatasetInfo toy_image_info(const envs::Env& env) {
   return toy_info_with_shape(env, {ToyDoorsEnv::kObjects, 4, 4, 3});
 }
 
-inline Dataset toy_image_dataset(int episodes, uint64_t seed = 11) {
+data::Dataset toy_image_dataset(int episodes, uint64_t seed) {
   ToyDoorsEnv env(3);
-  Dataset d;
+  data::Dataset d;
   d.info = toy_image_info(env);
   const int64_t n = ToyDoorsEnv::kObjects, cs = 4 * 4 * 3;
   for (int i = 0; i < episodes; ++i) {
-    auto ep = *record_demonstration(env, derive_seed(seed, "demo", static_cast<uint64_t>(i)), i);
+    auto ep =
+        *data::record_demonstration(env, derive_seed(seed, "demo", static_cast<uint64_t>(i)), i);
     ep.observation_shape = d.info.observation_shape;
     for (size_t s = 0; s < ep.steps.size(); ++s) {
       auto& obs = ep.steps[s].observation;
@@ -60,4 +54,4 @@ inline Dataset toy_image_dataset(int episodes, uint64_t seed = 11) {
   return d;
 }
 
-}  // namespace rpn::data::testing
+}  // namespace rpn::testing

@@ -1,14 +1,14 @@
 #pragma once
-// A small but complete Env for the data-module tests: "toy doors", a 1-D corridor version of
-// DoorKey. It uses the DoorKey domain (12 objects, grid.md 6.1) and the DoorKey problem generator
-// of grid.md 4.1 (D target doors of distinct colours, each locked with p 1/2; distractors locked
+// A small but complete Env for the data and envs tests: "toy doors", a 1-D corridor version of
+// DoorKey. It uses the DoorKey domain (12 objects, doorkey_domain()) and the grid's DoorKey
+// problem draw (D target doors of distinct colours, each locked with p 1/2; distractors locked
 // p 1/2, else open p 1/2), on a corridor of kCells cells where every object sits on its own cell.
 //
 // Actions: 0 left, 1 right, 2 pickup, 3 toggle, 4 done. The controller walks to the object's cell
 // (one action per cell) and picks it up (Holding) or toggles it (Open, optionally with !Locked).
 // Toggling a locked door while holding its key unlocks and opens it and consumes the key
 // ("missing"). With probability kBlockedP a key of a locked target door lies behind a wall: the
-// Holding macro then fails with a controller failure, so the instance is unsolvable (G3).
+// Holding macro then fails with a controller failure, so the instance is unsolvable.
 
 #include <fmt/format.h>
 
@@ -19,12 +19,12 @@
 #include <string>
 #include <vector>
 
-#include "data/test_domains.h"
 #include "rpn/base/check.h"
 #include "rpn/base/rng.h"
 #include "rpn/envs/env.h"
+#include "support/domains.h"
 
-namespace rpn::data::testing {
+namespace rpn::testing {
 
 class ToyDoorsEnv : public envs::Env {
  public:
@@ -51,7 +51,7 @@ class ToyDoorsEnv : public envs::Env {
     Rng rng(seed);
     problem_ = {};
     if (sabotage && sabotage()) return problem_;
-    // Task draw (grid.md 4.1): D distinct colours in random order, each locked with p 1/2.
+    // Task draw: D distinct colours in random order, each locked with p 1/2.
     std::vector<int> colours = rng.permutation(6);
     colours.resize(static_cast<size_t>(num_doors_));
     std::array<bool, 6> is_task{};
@@ -250,4 +250,4 @@ class ToyDoorsEnv : public envs::Env {
   int agent_ = 0;
 };
 
-}  // namespace rpn::data::testing
+}  // namespace rpn::testing

@@ -1,68 +1,38 @@
 #pragma once
-// Shared by the learned-planner tests: checkpoints of freshly initialised networks (libtorch
-// defaults, seeded) saved as real files, random goal classes and a 1e-5 comparison.
+// Shared by the learned-planner tests (needs libtorch): checkpoints of freshly initialised
+// networks (libtorch defaults, seeded) saved as real files, random goal classes, a 1e-5
+// comparison of every head, and episodes of both evaluators from the same draws.
 
-#include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <torch/torch.h>
 
-#include <algorithm>
-#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "rpn/base/rng.h"
 #include "rpn/envs/env.h"
-#include "rpn/models/checkpoint.h"
-#include "rpn/models/modules.h"
+#include "rpn/eval/episode.h"
+#include "rpn/models/model_config.h"
 #include "rpn/models/predictor.h"
+#include "rpn/planning/learned/learned_planners.h"
 #include "rpn/symbolic/goal.h"
 #include "test_util.h"
 
-namespace rpn::planning::learned {
+namespace rpn::testing {
 
 // A checkpoint of a `kind` network for the env's domain; weights scaled by `spread` (so that
 // ReLUs switch and logits differ clearly).
-inline std::filesystem::path save_model(const rpn::testing::TempDir& dir, models::ModelKind kind,
-                                        const envs::Env& env, uint64_t seed, float spread = 2.0f) {
-  const auto obs = env.observe();
-  const auto& d = *env.domain();
-  auto config = models::default_model_config(kind, d.name(), env.task().name, d.num_objects(),
-                                             d.num_entities(), d.num_predicates(), obs.shape);
-  torch::manual_seed(seed);
-  models::PlannerNet net(config);
-  {
-    torch::NoGradGuard g;
-    for (auto& p : net->parameters()) p.mul_(spread);
-  }
-  models::CheckpointMeta meta;
-  meta.model = config;
-  meta.data_sha256 = std::string(64, 'd');
-  meta.epoch = 1;
-  const auto path = dir / fmt::format("{}-{}.pt", models::model_kind_name(kind), seed);
-  EXPECT_TRUE(models::save_checkpoint(path, meta, net).ok());
-  return path;
-}
+std::filesystem::path save_model(const TempDir& dir, models::ModelKind kind, const envs::Env& env,
+                                 uint64_t seed, float spread = 2.0f);
 
 // E*P goal classes, each cell an atom (False / True) with probability `atom_rate`, else Null.
-inline std::vector<uint8_t> random_classes(Rng& rng, int cells, double atom_rate) {
-  std::vector<uint8_t> c(static_cast<size_t>(cells), symbolic::kNull);
-  for (auto& x : c) {
-    if (rng.bernoulli(atom_rate)) x = static_cast<uint8_t>(rng.below(2));
-  }
-  return c;
-}
+std::vector<uint8_t> random_classes(Rng& rng, int cells, double atom_rate);
 
 // |a - b| <= 1e-5 * max(1, |a|): 1e-5 absolute for logits up to 1, relative beyond (a trained
 // kitchen logit of 30 carries float rounding of ~1e-5 in either evaluator).
-inline void expect_close(const std::vector<float>& a, std::span<const float> b, const char* what) {
-  ASSERT_EQ(a.size(), b.size()) << what;
-  for (size_t i = 0; i < a.size(); ++i) {
-    const double tolerance = 1e-5 * std::max(1.0, std::abs(static_cast<double>(a[i])));
-    ASSERT_NEAR(a[i], b[i], tolerance) << what << " [" << i << "]";
-  }
-}
+void expect_close(const std::vector<float>& a, std::span<const float> b, const char* what);
 
 // Every head of `kind` on one goal-class vector (set_state already called on both): the plain-C++
 // evaluator `fast` (FastNet or ImageFastNet) against libtorch's `pred`.
@@ -104,4 +74,20 @@ void expect_heads_match(models::Predictor& pred, FastNetT& fast, const symbolic:
   }
 }
 
-}  // namespace rpn::planning::learned
+// What expect_same_episodes runs: episodes from seeds 0 .. seeds - 1, each drawn with
+// envs::draw_solvable(env, seed, tries), of at most max_planner_calls decisions.
+struct EpisodePairOptions {
+  int seeds = 2;
+  int tries = 50;
+  int max_planner_calls = 4;
+};
+
+// The learned planners of `fast` (plain-C++ evaluator) and `slow` (libtorch) on the same draws:
+// expects their provenance to name the evaluators, and per episode the same outcome, the same
+// number of primitive actions and the same decisions (plans as printed, p(reachable) to 3
+// decimals).
+void expect_same_episodes(const planning::learned::LoadedPlannerModel& fast,
+                          const planning::learned::LoadedPlannerModel& slow, envs::Env& env,
+                          const EpisodePairOptions& o);
+
+}  // namespace rpn::testing

@@ -9,37 +9,11 @@
 #include <vector>
 
 #include "rpn/planning/oracle.h"
-#include "rpn/symbolic/goal_text.h"
+#include "support/domains.h"
 
-namespace rpn::planning::testing {
+namespace rpn::testing {
 
-inline symbolic::DomainPtr test_domain() {
-  symbolic::DomainSpec s;
-  s.name = "doors";
-  s.types = {"door", "key"};
-  for (const char* c : {"red", "green", "blue", "yellow"}) {
-    s.objects.push_back({std::string("door_") + c, "door"});
-    s.objects.push_back({std::string("key_") + c, "key"});
-  }
-  s.predicates = {{"Locked", "is_locked", 1},
-                  {"Open", "is_open", 1},
-                  {"On", "on", 1},
-                  {"Holding", "holding", 1},
-                  {"Missing", "missing", 1}};
-  return *symbolic::Domain::create(s);
-}
-
-inline symbolic::Goal goal(const symbolic::Domain& d, const char* text) {
-  auto g = symbolic::parse_goal(d, text);
-  if (!g.ok()) throw std::runtime_error(g.error().message);
-  return *g;
-}
-
-inline symbolic::Atom atom(const symbolic::Domain& d, const char* text) {
-  return goal(d, text).atoms().at(0);
-}
-
-class ScriptedOracle final : public SubgoalOracle {
+class ScriptedOracle final : public planning::SubgoalOracle {
  public:
   explicit ScriptedOracle(symbolic::DomainPtr d) : domain_(std::move(d)) {}
   const symbolic::Domain& domain() const override { return *domain_; }
@@ -59,7 +33,7 @@ class ScriptedOracle final : public SubgoalOracle {
       }
     }
   }
-  Regression regress(const symbolic::Goal& focus) override {
+  planning::Regression regress(const symbolic::Goal& focus) override {
     ++regress_calls;
     auto it = rules.find(focus);
     if (it == rules.end()) return {};
@@ -81,7 +55,7 @@ class ScriptedOracle final : public SubgoalOracle {
     set_dep(b, a);
   }
   void set_rule(const char* focus, const char* precondition, float p_reachable) {
-    Regression r;
+    planning::Regression r;
     if (precondition != nullptr) r.precondition = goal(*domain_, precondition);
     r.p_reachable = p_reachable;
     rules[goal(*domain_, focus)] = r;
@@ -90,10 +64,10 @@ class ScriptedOracle final : public SubgoalOracle {
   symbolic::DomainPtr domain_;
   std::set<symbolic::Atom> sat;
   std::set<std::pair<symbolic::Atom, symbolic::Atom>> dep;
-  std::map<symbolic::Goal, Regression> rules;
+  std::map<symbolic::Goal, planning::Regression> rules;
   std::map<symbolic::Goal, symbolic::Goal> focus_rules;
   int observed = 0, satisfied_calls = 0, dependency_calls = 0, regress_calls = 0;
   std::vector<symbolic::Atom> last_dependency_atoms;
 };
 
-}  // namespace rpn::planning::testing
+}  // namespace rpn::testing

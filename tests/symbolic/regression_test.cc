@@ -7,12 +7,12 @@
 
 #include <gtest/gtest.h>
 
-#include "data/test_domains.h"
+#include "support/domains.h"
 
 namespace rpn::symbolic {
 namespace {
 
-using rpn::data::testing::atoms;
+using rpn::testing::atoms;
 
 std::vector<std::string> traces_text(const Domain& d, const std::vector<std::vector<Atom>>& steps) {
   auto traces = parse_plan(steps);
@@ -23,9 +23,16 @@ std::vector<std::string> traces_text(const Domain& d, const std::vector<std::vec
   return out;
 }
 
+// traces_text for steps written as goal texts, one a step.
+std::vector<std::string> step_traces(const Domain& d, const std::vector<std::string>& steps) {
+  std::vector<std::vector<Atom>> atom_steps;
+  for (const auto& step : steps) atom_steps.push_back(atoms(d, step));
+  return traces_text(d, atom_steps);
+}
+
 TEST(ParsePlan, DoorKeyRedLockedBlueUnlocked) {
   // learning.md 3.5: steps [hold key_r], [open_r, unlocked_r], [open_b], final [open_r, open_b].
-  auto d = rpn::data::testing::doorkey_domain();
+  auto d = rpn::testing::doorkey_domain();
   const std::vector<std::vector<Atom>> steps = {
       atoms(*d, "Holding(key_red)"), atoms(*d, "Open(door_red) & !Locked(door_red)"),
       atoms(*d, "Open(door_blue)"), atoms(*d, "Open(door_red) & Open(door_blue)")};
@@ -54,78 +61,65 @@ TEST(ParsePlan, DoorKeyRedLockedBlueUnlocked) {
 
 TEST(ParsePlan, DoorKeyGreyUnlockedThenBlueLocked) {
   // grid.md 8.1 reference run: task colours [grey, blue], grey unlocked, blue locked.
-  auto d = rpn::data::testing::doorkey_domain();
-  const std::vector<std::vector<Atom>> steps = {atoms(*d, "Open(door_grey)"),
-                                                atoms(*d, "Holding(key_blue)"),
-                                                atoms(*d, "Open(door_blue) & !Locked(door_blue)"),
-                                                atoms(*d, "Open(door_grey) & Open(door_blue)")};
-  const auto t = traces_text(*d, steps);
+  auto d = rpn::testing::doorkey_domain();
+  const auto t = step_traces(
+      *d, {"Open(door_grey)", "Holding(key_blue)", "Open(door_blue) & !Locked(door_blue)",
+           "Open(door_grey) & Open(door_blue)"});
   ASSERT_EQ(t.size(), 4u);
   // Level-0 groups are sorted by preimage index (grey's step 0 before blue's step 2), not by
   // entity index.
-  EXPECT_EQ(t[0], "L0 [Open(door_grey)] [Open(door_blue)] f=0");
-  EXPECT_EQ(t[1],
-            "L0 [Open(door_grey)]* [Open(door_blue)] f=1\n"
-            "L1 [!Locked(door_blue), Open(door_blue)] f=0\n"
-            "L2 [Holding(key_blue)] f=0");
-  EXPECT_EQ(t[2],
-            "L0 [Open(door_grey)]* [Open(door_blue)] f=1\n"
-            "L1 [!Locked(door_blue), Open(door_blue)] f=0");
-  EXPECT_EQ(t[3], "L0 [Open(door_grey)]* [Open(door_blue)] f=1");
+  EXPECT_EQ(t, (std::vector<std::string>{
+                   "L0 [Open(door_grey)] [Open(door_blue)] f=0",
+                   "L0 [Open(door_grey)]* [Open(door_blue)] f=1\n"
+                   "L1 [!Locked(door_blue), Open(door_blue)] f=0\n"
+                   "L2 [Holding(key_blue)] f=0",
+                   "L0 [Open(door_grey)]* [Open(door_blue)] f=1\n"
+                   "L1 [!Locked(door_blue), Open(door_blue)] f=0",
+                   "L0 [Open(door_grey)]* [Open(door_blue)] f=1",
+               }));
 }
 
 // RoomGoal examples in a RoomGoal-like domain: door, key, floor of one colour.
 DomainPtr room_domain() {
-  DomainSpec s;
-  s.name = "roomgoal-mini";
-  s.types = {"door", "key", "floor"};
-  s.objects = {{"door_red", "door"}, {"key_red", "key"}, {"floor_red", "floor"}};
-  s.predicates = {{"Locked", "is_locked", 1},
-                  {"Open", "is_open", 1},
-                  {"On", "on", 1},
-                  {"Holding", "holding", 1},
-                  {"Missing", "missing", 1}};
-  return *Domain::create(s);
+  return rpn::testing::make_domain(
+      {.name = "roomgoal-mini",
+       .types = {"door", "key", "floor"},
+       .objects = {{"door_red", "door"}, {"key_red", "key"}, {"floor_red", "floor"}},
+       .predicates = rpn::testing::doorkey_predicates()});
+}
+
+// The traces of fetching key_red and opening the locked door_red below the top level `l0`.
+std::vector<std::string> key_door_traces(const std::string& l0) {
+  const std::string l1 = l0 + "\nL1 [!Locked(door_red), Open(door_red)] f=0";
+  return {l1 + "\nL2 [Holding(key_red)] f=0", l1, l0};
 }
 
 TEST(ParsePlan, RoomGoalKeyDoor) {
   auto d = room_domain();
-  const std::vector<std::vector<Atom>> steps = {atoms(*d, "Holding(key_red)"),
-                                                atoms(*d, "Open(door_red) & !Locked(door_red)"),
-                                                atoms(*d, "Open(door_red)")};
-  const auto t = traces_text(*d, steps);
+  const auto t =
+      step_traces(*d, {"Holding(key_red)", "Open(door_red) & !Locked(door_red)", "Open(door_red)"});
   ASSERT_EQ(t.size(), 3u);
-  EXPECT_EQ(t[0],
-            "L0 [Open(door_red)] f=0\nL1 [!Locked(door_red), Open(door_red)] f=0\n"
-            "L2 [Holding(key_red)] f=0");
-  EXPECT_EQ(t[1], "L0 [Open(door_red)] f=0\nL1 [!Locked(door_red), Open(door_red)] f=0");
-  EXPECT_EQ(t[2], "L0 [Open(door_red)] f=0");
+  EXPECT_EQ(t, key_door_traces("L0 [Open(door_red)] f=0"));
 }
 
 TEST(ParsePlan, RoomGoalDoorGoalSkipsAliasStep) {
   // Steps [open d], [on floor], final [on floor]: the step-1 [On] is an alias, skipped, so the
   // precondition of On(floor) is Open(door).
   auto d = room_domain();
-  const std::vector<std::vector<Atom>> steps = {
-      atoms(*d, "Open(door_red)"), atoms(*d, "On(floor_red)"), atoms(*d, "On(floor_red)")};
-  const auto t = traces_text(*d, steps);
+  const auto t = step_traces(*d, {"Open(door_red)", "On(floor_red)", "On(floor_red)"});
   ASSERT_EQ(t.size(), 2u);
-  EXPECT_EQ(t[0], "L0 [On(floor_red)] f=0\nL1 [Open(door_red)] f=0");
-  EXPECT_EQ(t[1], "L0 [On(floor_red)] f=0");
+  EXPECT_EQ(t, (std::vector<std::string>{
+                   "L0 [On(floor_red)] f=0\nL1 [Open(door_red)] f=0",
+                   "L0 [On(floor_red)] f=0",
+               }));
 }
 
 TEST(ParsePlan, RoomGoalKeyDoorGoal) {
   auto d = room_domain();
-  const std::vector<std::vector<Atom>> steps = {
-      atoms(*d, "Holding(key_red)"), atoms(*d, "Open(door_red) & !Locked(door_red)"),
-      atoms(*d, "On(floor_red)"), atoms(*d, "On(floor_red)")};
-  const auto t = traces_text(*d, steps);
+  const auto t = step_traces(*d, {"Holding(key_red)", "Open(door_red) & !Locked(door_red)",
+                                  "On(floor_red)", "On(floor_red)"});
   ASSERT_EQ(t.size(), 3u);
-  EXPECT_EQ(t[0],
-            "L0 [On(floor_red)] f=0\nL1 [!Locked(door_red), Open(door_red)] f=0\n"
-            "L2 [Holding(key_red)] f=0");
-  EXPECT_EQ(t[1], "L0 [On(floor_red)] f=0\nL1 [!Locked(door_red), Open(door_red)] f=0");
-  EXPECT_EQ(t[2], "L0 [On(floor_red)] f=0");
+  EXPECT_EQ(t, key_door_traces("L0 [On(floor_red)] f=0"));
 }
 
 // The kitchen steps of learning.md 3.5 for x (and optionally a second ingredient y).
@@ -151,38 +145,41 @@ std::vector<std::vector<Atom>> kitchen_steps(const Domain& d, bool with_y) {
 }
 
 TEST(ParsePlan, KitchenOneDishTable) {
-  auto d = rpn::data::testing::kitchen_domain();
+  auto d = rpn::testing::mini_kitchen_domain();
   const auto t = traces_text(*d, kitchen_steps(*d, false));
   ASSERT_EQ(t.size(), 9u);
   const std::string l0 = "L0 [Cooked(x)] [On(plate, serv)] [On(x, plate)] f=0";
-  // T1: pick+place x to the sink.
-  EXPECT_EQ(t[0], l0 + "\nL1 [Cleaned(x)] [Cooked(x), Activated(stove)] f=0"
-                       "\nL2 [Cleaned(x), Activated(sink)] f=0"
-                       "\nL3 [On(x, sink)] f=0");
-  // T2: T1 without L3 (activate the sink).
-  EXPECT_EQ(t[1], l0 + "\nL1 [Cleaned(x)] [Cooked(x), Activated(stove)] f=0"
-                       "\nL2 [Cleaned(x), Activated(sink)] f=0");
-  // T3: L0, L1 only (skipped when run: cleaned already true).
-  EXPECT_EQ(t[2], l0 + "\nL1 [Cleaned(x)] [Cooked(x), Activated(stove)] f=0");
-  // T4: cleaned is flagged, the focus moves to [cooked, act stove]; pot to the stove.
-  EXPECT_EQ(t[3], l0 + "\nL1 [Cleaned(x)]* [Cooked(x), Activated(stove)] f=1"
-                       "\nL2 [On(x, pot)] f=0"
-                       "\nL3 [On(pot, stove)] f=0");
-  // T5: x into the pot.
-  EXPECT_EQ(t[4], l0 + "\nL1 [Cleaned(x)]* [Cooked(x), Activated(stove)] f=1"
-                       "\nL2 [On(x, pot)] f=0");
-  // T6: activate the stove.
-  EXPECT_EQ(t[5], l0 + "\nL1 [Cleaned(x)]* [Cooked(x), Activated(stove)] f=1");
-  // T7: [[cooked]] (skipped when run).
-  EXPECT_EQ(t[6], l0);
-  // T8: plate to serving.
-  EXPECT_EQ(t[7], "L0 [Cooked(x)]* [On(plate, serv)] [On(x, plate)] f=1");
-  // T9: x onto the plate.
-  EXPECT_EQ(t[8], "L0 [Cooked(x)]* [On(plate, serv)]* [On(x, plate)] f=2");
+  EXPECT_EQ(t,
+            (std::vector<std::string>{
+                // T1: pick+place x to the sink.
+                l0 + "\nL1 [Cleaned(x)] [Cooked(x), Activated(stove)] f=0"
+                     "\nL2 [Cleaned(x), Activated(sink)] f=0"
+                     "\nL3 [On(x, sink)] f=0",
+                // T2: T1 without L3 (activate the sink).
+                l0 + "\nL1 [Cleaned(x)] [Cooked(x), Activated(stove)] f=0"
+                     "\nL2 [Cleaned(x), Activated(sink)] f=0",
+                // T3: L0, L1 only (skipped when run: cleaned already true).
+                l0 + "\nL1 [Cleaned(x)] [Cooked(x), Activated(stove)] f=0",
+                // T4: cleaned is flagged, the focus moves to [cooked, act stove]; pot to the stove.
+                l0 + "\nL1 [Cleaned(x)]* [Cooked(x), Activated(stove)] f=1"
+                     "\nL2 [On(x, pot)] f=0"
+                     "\nL3 [On(pot, stove)] f=0",
+                // T5: x into the pot.
+                l0 + "\nL1 [Cleaned(x)]* [Cooked(x), Activated(stove)] f=1"
+                     "\nL2 [On(x, pot)] f=0",
+                // T6: activate the stove.
+                l0 + "\nL1 [Cleaned(x)]* [Cooked(x), Activated(stove)] f=1",
+                // T7: [[cooked]] (skipped when run).
+                l0,
+                // T8: plate to serving.
+                "L0 [Cooked(x)]* [On(plate, serv)] [On(x, plate)] f=1",
+                // T9: x onto the plate.
+                "L0 [Cooked(x)]* [On(plate, serv)]* [On(x, plate)] f=2",
+            }));
 }
 
 TEST(ParsePlan, KitchenSecondIngredient) {
-  auto d = rpn::data::testing::kitchen_domain();
+  auto d = rpn::testing::mini_kitchen_domain();
   const auto t = traces_text(*d, kitchen_steps(*d, true));
   ASSERT_EQ(t.size(), 14u);
   const std::string groups0 =
@@ -202,7 +199,7 @@ TEST(ParsePlan, KitchenSecondIngredient) {
 }
 
 TEST(ParsePlan, AtomOrderInsideStepsIsIrrelevant) {
-  auto d = rpn::data::testing::doorkey_domain();
+  auto d = rpn::testing::doorkey_domain();
   auto a = atoms(*d, "Open(door_red) & !Locked(door_red)");
   std::vector<Atom> reversed(a.rbegin(), a.rend());
   const std::vector<std::vector<Atom>> s1 = {atoms(*d, "Holding(key_red)"), a,
@@ -213,7 +210,7 @@ TEST(ParsePlan, AtomOrderInsideStepsIsIrrelevant) {
 }
 
 TEST(ParsePlan, Errors) {
-  auto d = rpn::data::testing::doorkey_domain();
+  auto d = rpn::testing::doorkey_domain();
   EXPECT_FALSE(parse_plan({}).ok());
   const std::vector<std::vector<Atom>> empty_step = {{}, atoms(*d, "Open(door_red)")};
   EXPECT_FALSE(parse_plan(empty_step).ok());

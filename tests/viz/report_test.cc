@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "test_util.h"
+
 namespace rpn::viz {
 namespace {
 
@@ -156,16 +158,11 @@ TEST(HtmlReport, SelfContainedDocument) {
   r.preformatted("{\"k\": 1}");
   const std::string html = r.html();
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
-  EXPECT_NE(html.find("<title>Grid &amp; friends</title>"), std::string::npos);
-  EXPECT_NE(html.find("<th>RPN</th><td>99.1 ± 0.2</td>"), std::string::npos);
-  EXPECT_NE(html.find("<th>&lt;b&gt;</th>"), std::string::npos);
-  EXPECT_NE(html.find("<svg"), std::string::npos);
-  EXPECT_NE(html.find("<figcaption>What it shows &amp; how"), std::string::npos);
-  EXPECT_NE(html.find("<a href=\"evals/a.json\">evals/a.json</a>"), std::string::npos);
-  EXPECT_NE(html.find("<a href=\"b.jsonl\">b</a>"), std::string::npos);
-  EXPECT_NE(html.find("<a href=\"episodes/x/index.html\">seed 0 trial 1</a> Max Step"),
-            std::string::npos);
-  EXPECT_NE(html.find("<p>a &lt; b</p>"), std::string::npos);
+  rpn::testing::expect_contains(
+      html, {"<title>Grid &amp; friends</title>", "<th>RPN</th><td>99.1 ± 0.2</td>",
+             "<th>&lt;b&gt;</th>", "<svg", "<figcaption>What it shows &amp; how",
+             "<a href=\"evals/a.json\">evals/a.json</a>", "<a href=\"b.jsonl\">b</a>",
+             "<a href=\"episodes/x/index.html\">seed 0 trial 1</a> Max Step", "<p>a &lt; b</p>"});
   // Nothing loaded from elsewhere, no scripts.
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("src="), std::string::npos);

@@ -1,15 +1,15 @@
-// run_expert and draw_solvable on the toy corridor env (tests/data/toy_env.h).
+// run_expert and draw_solvable on the toy corridor env (tests/support/toy_env.h).
 
 #include "rpn/envs/expert.h"
 
 #include <gtest/gtest.h>
 
-#include "data/toy_env.h"
+#include "support/toy_env.h"
 
 namespace rpn::envs {
 namespace {
 
-using rpn::data::testing::ToyDoorsEnv;
+using rpn::testing::ToyDoorsEnv;
 
 TEST(Expert, SolvesAndReportsEveryActionToTheHook) {
   ToyDoorsEnv env(2);
