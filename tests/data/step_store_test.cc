@@ -10,6 +10,7 @@
 
 #include "rpn/base/files.h"
 #include "rpn/base/hash.h"
+#include "rpn/data/recorder.h"
 #include "support/image_dataset.h"
 #include "support/toy_env.h"
 #include "test_util.h"
