@@ -11,8 +11,8 @@
 #include <set>
 #include <type_traits>
 
-#include "data/image_dataset.h"
-#include "data/toy_env.h"
+#include "support/image_dataset.h"
+#include "support/toy_env.h"
 #include "rpn/data/dataset.h"
 #include "rpn/data/recorder.h"
 #include "test_util.h"
