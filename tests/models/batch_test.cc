@@ -5,6 +5,7 @@
 
 #include "rpn/models/batch.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
