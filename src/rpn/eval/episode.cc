@@ -46,6 +46,18 @@ std::string_view outcome_key(Outcome o) {
   return "?";
 }
 
+std::string_view macro_status_name(envs::MacroStatus s) {
+  switch (s) {
+    case envs::MacroStatus::kOk:
+      return "ok";
+    case envs::MacroStatus::kBadGoal:
+      return outcome_name(Outcome::kBadGoal);
+    case envs::MacroStatus::kControllerFailure:
+      return "Controller failure";
+  }
+  return "?";
+}
+
 namespace {
 
 Outcome outcome_of(planning::PlanStatus s) {

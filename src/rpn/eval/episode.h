@@ -35,6 +35,8 @@ inline constexpr std::array<Outcome, kNumOutcomes> kAllOutcomes = {
 std::string_view outcome_name(Outcome o);
 // JSON keys: "success", "all_sat", "no_prec", "max_iter", "controller", "bad_goal", "max_step".
 std::string_view outcome_key(Outcome o);
+// How a macro ended, as `rpn plan` prints it: "ok", "Bad Goal", "Controller failure".
+std::string_view macro_status_name(envs::MacroStatus s);
 
 // One planner call and what the controller did with it.
 struct Decision {

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "rpn/base/files.h"
-#include "rpn/base/rng.h"
 #include "rpn/envs/expert.h"
+#include "rpn/eval/evaluate.h"
 #include "rpn/symbolic/goal_text.h"
 #include "rpn/viz/episode_viewer.h"
 #include "rpn/viz/gif.h"
@@ -122,9 +122,8 @@ Result<EpisodeRecord> record_episode(envs::Env& env, planning::Planner& inner,
   LabellingPlanner planner(inner, o.html);
   const std::string task = env.task().name;
 
-  // The instance: the same draw as `rpn eval` trial T of seed S (expert-solvable, G3).
-  const uint64_t base = derive_seed(o.seed, "eval", static_cast<uint64_t>(o.trial));
-  auto inst = envs::draw_solvable(env, base, o.max_expert_tries);
+  // The instance: the same draw as `rpn eval` trial T of seed S (draw_trial).
+  auto inst = draw_trial(env, o.seed, static_cast<uint64_t>(o.trial), o.max_expert_tries);
   if (!inst.ok()) return inst.error();
   const auto& domain = *env.domain();
   auto goal = symbolic::Goal::make(domain, env.problem().goal);
@@ -167,12 +166,9 @@ Result<EpisodeRecord> record_episode(envs::Env& env, planning::Planner& inner,
     print(fmt::format("call {} ({:.3f} ms):\n{}", d.call, d.latency_ms, trace));
     std::string outcome;
     if (d.executed) {
-      const char* st = d.macro.status == envs::MacroStatus::kOk        ? "ok"
-                       : d.macro.status == envs::MacroStatus::kBadGoal ? "Bad Goal"
-                                                                       : "Controller failure";
-      outcome =
-          fmt::format("controller: {}, {} primitive actions{}{}", st, d.macro.primitive_actions,
-                      d.macro.detail.empty() ? "" : ": ", d.macro.detail);
+      outcome = fmt::format("controller: {}, {} primitive actions{}{}",
+                            macro_status_name(d.macro.status), d.macro.primitive_actions,
+                            d.macro.detail.empty() ? "" : ": ", d.macro.detail);
       print("  " + outcome + "\n");
     } else {
       outcome = fmt::format("planner: {}", planning::plan_status_name(d.plan.status));

@@ -49,6 +49,11 @@ struct TrialRecord {
 
 }  // namespace
 
+Result<envs::SolvableInstance> draw_trial(envs::Env& env, uint64_t seed, uint64_t trial,
+                                          int max_tries) {
+  return envs::draw_solvable(env, derive_seed(seed, "eval", trial), max_tries);
+}
+
 Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_env,
                             const PlannerFactory& make_planner) {
   RPN_RETURN_IF_ERROR(options.validate());
@@ -92,9 +97,7 @@ Result<EvalReport> evaluate(const EvalOptions& options, const EnvFactory& make_e
     for (int64_t i = next.fetch_add(1); i < total; i = next.fetch_add(1)) {
       const uint64_t seed = options.first_seed + static_cast<uint64_t>(i / options.trials);
       const auto trial = static_cast<uint64_t>(i % options.trials);
-      const uint64_t base = derive_seed(seed, "eval", trial);
-      // An expert-solvable instance (G3), left reset at its initial state.
-      auto inst = envs::draw_solvable(env, base, options.max_expert_tries);
+      auto inst = draw_trial(env, seed, trial, options.max_expert_tries);
       if (!inst.ok()) {
         std::lock_guard<std::mutex> lock(error_mu);
         if (i < first_error_index) {

@@ -23,6 +23,7 @@
 #include "rpn/base/result.h"
 #include "rpn/base/stats.h"
 #include "rpn/envs/env.h"
+#include "rpn/envs/expert.h"
 #include "rpn/eval/episode.h"
 #include "rpn/planning/planner.h"
 
@@ -92,6 +93,12 @@ struct EvalReport {
   double wall_seconds = 0.0;
   double cpu_seconds = 0.0;
 };
+
+// The instance of trial `trial` of evaluation seed `seed` (the seed scheme above, E-6): the first
+// expert-solvable draw from derive_seed(seed, "eval", trial), left reset at its initial state.
+// `rpn eval` and `rpn plan --seed S --trial T` draw it here. Error: none in max_tries draws.
+Result<envs::SolvableInstance> draw_trial(envs::Env& env, uint64_t seed, uint64_t trial,
+                                          int max_tries);
 
 // Errors: invalid options, an env or planner factory error, or a trial with no solvable
 // instance in max_expert_tries draws.
