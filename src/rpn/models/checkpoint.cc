@@ -323,6 +323,8 @@ Result<LoadedModel> load_checkpoint(const std::filesystem::path& path,
   }
 
   out.optimizer = std::move(optimizer);  // resume only
+  out.file_sha256 = sha256_hex(
+      std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()));
   out.net->eval();
   return out;
 }

@@ -53,6 +53,7 @@ struct LoadedModel {
   CheckpointMeta meta;
   PlannerNet net{nullptr};
   std::optional<OptimizerState> optimizer;
+  std::string file_sha256;  // SHA-256 of the file's bytes as read (provenance without a re-read)
 };
 
 // Writes the checkpoint atomically (temporary sibling + rename).

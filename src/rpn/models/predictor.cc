@@ -58,6 +58,8 @@ Result<Predictor> Predictor::load(const std::filesystem::path& path,
 
 const ModelConfig& Predictor::config() const { return impl_->model.meta.model; }
 int Predictor::epoch() const { return impl_->model.meta.epoch; }
+const CheckpointMeta& Predictor::meta() const { return impl_->model.meta; }
+const std::string& Predictor::file_sha256() const { return impl_->model.file_sha256; }
 
 Status Predictor::check(const symbolic::Domain& domain,
                         const std::vector<int64_t>& observation_shape) const {

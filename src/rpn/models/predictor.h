@@ -38,6 +38,8 @@
 
 namespace rpn::models {
 
+struct CheckpointMeta;  // rpn/models/checkpoint.h
+
 struct NamedWeights {
   std::string name;
   std::vector<int64_t> shape;
@@ -53,6 +55,10 @@ class Predictor {
   const ModelConfig& config() const;
   ModelKind kind() const { return config().kind; }
   int epoch() const;  // epochs trained
+  // The checkpoint's metadata (training data hashes, revision; include rpn/models/checkpoint.h,
+  // a torch header, to read it) and the SHA-256 of the file as loaded.
+  const CheckpointMeta& meta() const;
+  const std::string& file_sha256() const;
 
   // Error (one line) when the checkpoint was trained for another domain, sizes or observation.
   Status check(const symbolic::Domain& domain, const std::vector<int64_t>& observation_shape) const;

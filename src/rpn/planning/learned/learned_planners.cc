@@ -240,18 +240,19 @@ Result<LoadedPlannerModel> load_planner_model(const std::filesystem::path& path,
     if (!fw.ok()) return fw.error();
     m->fast_image = std::move(*fw);
   }
-  // The checkpoint's metadata, for the results' provenance (training data hashes, revision).
-  auto meta = models::load_checkpoint(path);
-  if (!meta.ok()) return meta.error();
+  // The checkpoint's metadata, for the results' provenance (training data hashes, revision),
+  // from the same read.
+  const models::CheckpointMeta& meta = p->meta();
   LoadedPlannerModel out;
+  out.sha256 = p->file_sha256();
   out.planner_name = std::string(models::model_kind_name(m->config.kind));
   out.provenance = {
       {"kind", out.planner_name},
       {"epoch", m->epoch},
-      {"data_sha256", meta->meta.data_sha256},
-      {"val_sha256", meta->meta.val_sha256},
-      {"train_git_revision", meta->meta.git_revision},
-      {"train", meta->meta.train},
+      {"data_sha256", meta.data_sha256},
+      {"val_sha256", meta.val_sha256},
+      {"train_git_revision", meta.git_revision},
+      {"train", meta.train},
       {"config", m->config.to_json()},
       {"evaluator", m->fast != nullptr || m->fast_image != nullptr ? "plain-c++" : "libtorch"}};
   out.model = std::move(m);

@@ -39,13 +39,14 @@ struct PlannerModel {
 
 struct LoadedPlannerModel {
   std::shared_ptr<const PlannerModel> model;
+  std::string sha256;         // of the checkpoint file, from the one read that loaded it
   std::string planner_name;   // "rpn", "ss-only", "rp-only", "e2e"
   nlohmann::json provenance;  // {"kind", "epoch", "data_sha256", "val_sha256", "git_revision",
                               //  "config", "evaluator"}
 };
 
-// Loads and checks a checkpoint against the env's domain and observation shape. Errors are one
-// line (missing or corrupt file, another domain, another feature width).
+// Loads and checks a checkpoint against the env's domain and observation shape, reading the file
+// once. Errors are one line (missing or corrupt file, another domain, another feature width).
 Result<LoadedPlannerModel> load_planner_model(const std::filesystem::path& path,
                                               const envs::Env& env, bool plain_torch = false);
 
