@@ -44,6 +44,7 @@ if(RPN_WITH_TORCH)
   add_subdirectory(src/rpn/planning/learned)
 endif()
 add_subdirectory(src/rpn/eval)
+add_subdirectory(src/rpn/eval/select)  # after planning/learned, which it uses with torch
 if(RPN_WITH_TORCH)
   add_subdirectory(src/rpn/reproduce)  # trains, so torch only
 endif()

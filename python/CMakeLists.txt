@@ -5,7 +5,7 @@
 set(RPN_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/rpn)
 
 pybind11_add_module(rpn_python_core MODULE core.cc)
-set(core_deps rpn_base rpn_symbolic rpn_envs rpn_envs_grid rpn_data rpn_planning rpn_eval)
+set(core_deps rpn_base rpn_symbolic rpn_envs rpn_envs_grid rpn_data rpn_planning rpn_eval rpn_eval_select)
 if(RPN_WITH_BULLET)
   list(APPEND core_deps rpn_envs_kitchen)
   target_compile_definitions(rpn_python_core PRIVATE RPN_WITH_BULLET=1)
@@ -19,8 +19,7 @@ target_link_libraries(rpn_python_core PRIVATE ${core_deps} rpn_warnings)
 # the rest of the build (train, reproduce, apps, tests) is unchanged.
 set_target_properties(${core_deps} rpn_graph rpn_viz PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_definitions(rpn_python_core PRIVATE RPN_VERSION="${PROJECT_VERSION}")
-target_include_directories(rpn_python_core PRIVATE ${PROJECT_SOURCE_DIR}/src
-                                                   ${PROJECT_SOURCE_DIR}/apps/rpn)
+target_include_directories(rpn_python_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
 set_target_properties(rpn_python_core PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${RPN_PYTHON_DIR})

@@ -20,7 +20,6 @@
 #include <utility>
 #include <vector>
 
-#include "planner_select.h"
 #include "rpn/base/provenance.h"
 #include "rpn/base/rng.h"
 #include "rpn/data/dataset.h"
@@ -30,6 +29,7 @@
 #include "rpn/envs/grid/grid_tasks.h"
 #include "rpn/envs/task_registry.h"
 #include "rpn/eval/evaluate.h"
+#include "rpn/eval/select/planner_select.h"
 #include "rpn/planning/planner.h"
 #include "rpn/planning/serialize.h"
 #include "rpn/symbolic/domain.h"
@@ -415,9 +415,9 @@ py::dict plan_dict(const DomainPtr& domain, const planning::PlanResult& r) {
   return out;
 }
 
-cli::PlannerChoice choice(std::string planner, std::optional<std::string> model,
-                          std::string serialization, int max_depth, bool plain_torch) {
-  cli::PlannerChoice c;
+eval::PlannerChoice choice(std::string planner, std::optional<std::string> model,
+                           std::string serialization, int max_depth, bool plain_torch) {
+  eval::PlannerChoice c;
   c.planner = std::move(planner);
   if (model) c.model = std::filesystem::path(*model);
   c.serialization = std::move(serialization);
@@ -426,15 +426,15 @@ cli::PlannerChoice choice(std::string planner, std::optional<std::string> model,
   return c;
 }
 
-std::unique_ptr<PyPlanner> make_planner(const cli::PlannerChoice& c, const std::string& task) {
+std::unique_ptr<PyPlanner> make_planner(const eval::PlannerChoice& c, const std::string& task) {
   auto out = std::make_unique<PyPlanner>();
   {
     py::gil_scoped_release release;
-    Result<cli::PlannerSelection> sel = Error{""};
+    Result<eval::PlannerSelection> sel = Error{""};
     auto probe = registry().make(task);
     if (probe.ok()) {
       (*probe)->reset(0);  // a valid state for the checkpoint's observation-shape check
-      sel = cli::select_planner(c, **probe);
+      sel = eval::select_planner(c, **probe);
     }
     Result<std::unique_ptr<planning::Planner>> p = Error{""};
     if (probe.ok() && sel.ok()) p = sel->factory();

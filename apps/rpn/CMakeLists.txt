@@ -1,6 +1,6 @@
 # The rpn binary. Each subcommand is one cmd_<name>.cc; add it here and in commands.cc.
-set(RPN_APP_SOURCES main.cc commands.cc flags.cc cmd_goal.cc cmd_list.cc cmd_bench.cc cmd_eval.cc cmd_plan.cc bench_eval.cc cmd_render.cc bench_grid.cc cmd_generate.cc bench_generate.cc bench_graph.cc bench_image.cc cmd_completion.cc)
-set(RPN_APP_DEPS rpn_base rpn_symbolic rpn_envs rpn_eval rpn_viz rpn_envs_grid rpn_data rpn_graph)
+set(RPN_APP_SOURCES main.cc commands.cc flags.cc planner_flags.cc cmd_goal.cc cmd_list.cc cmd_bench.cc cmd_eval.cc cmd_plan.cc bench_eval.cc cmd_render.cc bench_grid.cc cmd_generate.cc bench_generate.cc bench_graph.cc bench_image.cc cmd_completion.cc)
+set(RPN_APP_DEPS rpn_base rpn_symbolic rpn_envs rpn_eval rpn_eval_select rpn_viz rpn_envs_grid rpn_data rpn_graph)
 if(RPN_WITH_BULLET)
   list(APPEND RPN_APP_SOURCES bench_kitchen.cc)
   list(APPEND RPN_APP_DEPS rpn_envs_kitchen)

@@ -12,19 +12,19 @@
 
 #include "commands.h"
 #include "flags.h"
-#include "planner_select.h"
 #include "rpn/base/rng.h"
 #include "rpn/base/stats.h"
 #include "rpn/base/timer.h"
 #include "rpn/envs/expert.h"
 #include "rpn/eval/evaluate.h"
+#include "rpn/eval/select/planner_select.h"
 
 namespace rpn::cli {
 
 namespace {
 
 int run_one(const Context& ctx, const std::string& task, int episodes,
-            const PlannerSelection& sel) {
+            const eval::PlannerSelection& sel) {
   eval::EvalOptions o;
   o.trials = episodes;
   o.seeds = 1;
@@ -50,7 +50,7 @@ int run_one(const Context& ctx, const std::string& task, int episodes,
 // calls, each on a fresh scene; this measures the steady state, where few crops change between
 // decisions.
 int run_along_expert(const Context& ctx, const std::string& task, int episodes,
-                     const PlannerSelection& sel) {
+                     const eval::PlannerSelection& sel) {
   auto env_r = ctx.tasks.make(task);
   if (!env_r.ok()) return report_error("bench eval", env_r.error());
   envs::Env& env = **env_r;
@@ -120,41 +120,36 @@ int bench_eval(const Context& ctx) {
       .value("serialization", "paper or reference", "paper")
       .value("max-depth", "regression depth M", "10")
       .toggle("plain-torch", "libtorch instead of the plain-C++ evaluator");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
   const std::string task = *flags->get("task");
   auto probe = ctx.tasks.make(task);
   if (!probe.ok()) return report_error("bench eval", probe.error());
   (*probe)->reset(0);
   // Kitchen episodes plan every motion with OMPL: orders of magnitude slower than grid ones.
   const bool kitchen = (*probe)->task().domain == "kitchen";
-  auto episodes = flags->has("episodes") ? flags->get_int("episodes", 1, 10'000'000)
-                                         : Result<int64_t>(kitchen ? 20 : 500);
-  if (!episodes.ok()) return report_error("bench eval", episodes.error());
-
-  // The oracle planner (no model).
-  FlagParser oracle_parser("bench eval", "", "");
-  add_planner_flags(oracle_parser);
-  auto oracle_flags =
-      oracle_parser.parse({"--planner", "oracle", "--serialization", *flags->get("serialization"),
-                           "--max-depth", *flags->get("max-depth")});
-  if (!oracle_flags.ok()) return report_error("bench eval", oracle_flags.error());
-  auto oracle = select_planner(*oracle_flags, **probe);
+  int episodes = kitchen ? 20 : 500;
+  // The oracle planner (no model), then the checkpoint's with the same options.
+  eval::PlannerChoice choice;
+  choice.planner = "oracle";
+  choice.serialization = *flags->get("serialization");
+  FlagReader r(*flags);
+  if (flags->has("episodes")) r.read("episodes", episodes, 1, 10'000'000);
+  if (!r.read("max-depth", choice.max_depth, 1, 1000).ok()) {
+    return report_error("bench eval", r.error());
+  }
+  auto oracle = eval::select_planner(choice, **probe);
   if (!oracle.ok()) return report_error("bench eval", oracle.error());
-  if (int rc = run_one(ctx, task, static_cast<int>(*episodes), *oracle); rc != kExitOk) return rc;
+  if (int rc = run_one(ctx, task, episodes, *oracle); rc != kExitOk) return rc;
 
   if (flags->has("model")) {
-    std::vector<std::string> args = {"--model",         *flags->get("model"),
-                                     "--serialization", *flags->get("serialization"),
-                                     "--max-depth",     *flags->get("max-depth")};
-    if (flags->has("plain-torch")) args.push_back("--plain-torch");
-    auto model_flags = oracle_parser.parse(args);
-    if (!model_flags.ok()) return report_error("bench eval", model_flags.error());
-    auto model = select_planner(*model_flags, **probe);
+    choice.planner = "model";
+    choice.model = *flags->get("model");
+    choice.plain_torch = flags->has("plain-torch");
+    auto model = eval::select_planner(choice, **probe);
     if (!model.ok()) return report_error("bench eval", model.error());
-    if (int rc = run_one(ctx, task, static_cast<int>(*episodes), *model); rc != kExitOk) return rc;
-    if (int rc = run_along_expert(ctx, task, static_cast<int>(*episodes), *model); rc != kExitOk) {
+    if (int rc = run_one(ctx, task, episodes, *model); rc != kExitOk) return rc;
+    if (int rc = run_along_expert(ctx, task, episodes, *model); rc != kExitOk) {
       return rc;
     }
   }

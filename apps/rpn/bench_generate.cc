@@ -5,7 +5,8 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "commands.h"
 #include "flags.h"
@@ -21,20 +22,15 @@ int bench_generate(const Context& ctx) {
   parser.value("demos", "demonstrations per task", "2000")
       .value("tasks", "comma-separated tasks", "doorkey-d2,doorkey-d6,roomgoal-train")
       .value("seed", "base seed", "0");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
-  auto demos = flags->get_int("demos", 1, 10'000'000);
-  if (!demos.ok()) return report_error("bench generate", demos.error());
-  auto seed = flags->get_seed("seed");
-  if (!seed.ok()) return report_error("bench generate", seed.error());
-  std::vector<std::string> tasks;
-  {
-    std::stringstream ss(*flags->get("tasks"));
-    for (std::string t; std::getline(ss, t, ',');) {
-      if (!t.empty()) tasks.push_back(t);
-    }
-  }
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
+  int64_t demos = 0;
+  uint64_t seed = 0;
+  FlagReader r(*flags);
+  r.read("demos", demos, 1, 10'000'000).read_seed("seed", seed);
+  if (!r.ok()) return report_error("bench generate", r.error());
+  std::vector<std::string> tasks = split_list(*flags->get("tasks"));
+  std::erase(tasks, "");
   for (const auto& t : tasks) {
     if (ctx.tasks.find(t) == nullptr) {
       return report_error("bench generate",
@@ -51,8 +47,8 @@ int bench_generate(const Context& ctx) {
   for (const auto& t : tasks) {
     data::GenerateOptions o;
     o.task = t;
-    o.demos = *demos;
-    o.seed = static_cast<uint64_t>(*seed);
+    o.demos = demos;
+    o.seed = seed;
     o.workers = 1;
     o.out = dir / (t + ".h5");
     o.force = true;

@@ -45,12 +45,11 @@ int bench_graph(const Context& ctx) {
                     "serialize_blocks calls per CPU-second on random dependency graphs with\n"
                     "K = 5, 10, 15, 20 atoms: well-formed block structures and noisy graphs.");
   parser.value("graphs", "distinct random graphs per K", "2000");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
-  auto graphs = flags->get_int("graphs", 1, 10'000'000);
-  if (!graphs.ok()) return report_error("bench graph", graphs.error());
-  const int n = static_cast<int>(*graphs);
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
+  int n = 0;
+  FlagReader r(*flags);
+  if (!r.read("graphs", n, 1, 10'000'000).ok()) return report_error("bench graph", r.error());
 
   for (const bool noisy : {false, true}) {
     for (int k : {5, 10, 15, 20}) {

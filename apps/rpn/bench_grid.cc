@@ -18,15 +18,14 @@ int bench_grid(const Context& ctx) {
                     "Grid throughput on one core, per CPU-second: instance draws, expert\n"
                     "demonstrations with per-step observations, and A* searches.");
   parser.value("task", "a grid task", "doorkey-d2").value("demos", "demonstrations", "5000");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
-  auto demos = flags->get_int("demos", 1, 100'000'000);
-  if (!demos.ok()) return report_error("bench grid", demos.error());
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
+  int n = 0;
+  FlagReader r(*flags);
+  if (!r.read("demos", n, 1, 100'000'000).ok()) return report_error("bench grid", r.error());
   auto made = envs::grid::make_grid_env(*flags->get("task"));
   if (!made.ok()) return report_error("bench grid", made.error());
   envs::grid::GridEnv& env = **made;
-  const int n = static_cast<int>(*demos);
 
   // 1. Instance draws.
   double t0 = thread_cpu_seconds();

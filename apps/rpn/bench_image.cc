@@ -43,12 +43,11 @@ int bench_image(const Context& ctx) {
                     "PNG and GIF encoding per CPU-second on 320 x 320 frames: grid-like\n"
                     "(flat colours, exact palette) and noise (colour cube).");
   parser.value("frames", "frames per measurement", "50");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
-  auto frames_flag = flags->get_int("frames", 1, 100'000);
-  if (!frames_flag.ok()) return report_error("bench image", frames_flag.error());
-  const int n = static_cast<int>(*frames_flag);
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
+  int n = 0;
+  FlagReader r(*flags);
+  if (!r.read("frames", n, 1, 100'000).ok()) return report_error("bench image", r.error());
 
   for (const bool noisy : {false, true}) {
     std::vector<Image> frames;

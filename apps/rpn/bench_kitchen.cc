@@ -151,17 +151,17 @@ int bench_kitchen(const Context& ctx) {
       .value("frames", "frames rendered for the fps figures", "300")
       .value("task", "kitchen task", "kitchen-i3-d2")
       .value("seed", "base seed", "0");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
-  auto demos = flags->get_int("demos", 1, 1'000'000);
-  if (!demos.ok()) return report_error("bench kitchen", demos.error());
-  auto planned = flags->get_int("planned-demos", 0, 1'000'000);
-  if (!planned.ok()) return report_error("bench kitchen", planned.error());
-  auto frames = flags->get_int("frames", 1, 1'000'000);
-  if (!frames.ok()) return report_error("bench kitchen", frames.error());
-  auto seed = flags->get_seed("seed");
-  if (!seed.ok()) return report_error("bench kitchen", seed.error());
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
+  int demos = 0, planned = 0;
+  int64_t frames = 0;
+  uint64_t seed = 0;
+  FlagReader r(*flags);
+  r.read("demos", demos, 1, 1'000'000)
+      .read("planned-demos", planned, 0, 1'000'000)
+      .read("frames", frames, 1, 1'000'000)
+      .read_seed("seed", seed);
+  if (!r.ok()) return report_error("bench kitchen", r.error());
   const std::string task = *flags->get("task");
   auto spec = envs::kitchen::parse_task_name(task);
   if (!spec.ok() || ctx.tasks.find(task) == nullptr) {
@@ -177,7 +177,7 @@ int bench_kitchen(const Context& ctx) {
   auto made = envs::kitchen::KitchenEnv::create(o);
   if (!made.ok()) return report_error("bench kitchen", made.error(), kExitFailure);
   auto& env = **made;
-  env.reset(static_cast<uint64_t>(*seed));
+  env.reset(seed);
   (void)env.frame();
 
   const auto dir =
@@ -187,9 +187,9 @@ int bench_kitchen(const Context& ctx) {
   std::printf("%s, 1 worker (EGL initialised before timing)\n%-34s %12s %12s %9s\n", task.c_str(),
               "mode", "demos/CPU-s", "steps/CPU-s", "rejected");
   for (const bool teleport : {true, false}) {
-    const int n = static_cast<int>(teleport ? *demos : *planned);
+    const int n = teleport ? demos : planned;
     if (n == 0) continue;
-    auto r = generate_rate(ctx, task, n, static_cast<uint64_t>(*seed), teleport, dir);
+    auto r = generate_rate(ctx, task, n, seed, teleport, dir);
     if (!r.ok()) {
       rc = report_error("bench kitchen", r.error(), kExitFailure);
       break;
@@ -199,7 +199,7 @@ int bench_kitchen(const Context& ctx) {
                 r->demos_per_cpu_s, r->steps_per_cpu_s, static_cast<long long>(r->rejected));
   }
   if (rc == kExitOk) {
-    auto sp = split_costs(ctx, task, static_cast<int>(*demos), static_cast<uint64_t>(*seed), dir);
+    auto sp = split_costs(ctx, task, demos, seed, dir);
     if (!sp.ok()) {
       rc = report_error("bench kitchen", sp.error(), kExitFailure);
     } else {
@@ -208,7 +208,7 @@ int bench_kitchen(const Context& ctx) {
           "teleport CPU ms per demo (%.1f steps): env %.2f (reset, expert, render, crops, "
           "extras), labels %.2f, Dataset::append %.2f, shard write %.2f, merge %.2f; total "
           "%.2f = %.2f demos/CPU-s\n",
-          static_cast<double>(sp->steps) / static_cast<double>(*demos), sp->env, sp->labels,
+          static_cast<double>(sp->steps) / static_cast<double>(demos), sp->env, sp->labels,
           sp->append, sp->shard_write, sp->merge, total, 1000.0 / total);
     }
   }
@@ -222,22 +222,22 @@ int bench_kitchen(const Context& ctx) {
   moved.yaw += 0.5;
 
   double cpu0 = process_cpu_seconds();
-  for (int64_t i = 0; i < *frames; ++i) {
+  for (int64_t i = 0; i < frames; ++i) {
     env.set_pose(envs::kitchen::kOrange, i % 2 == 0 ? moved : pose);
     (void)env.frame();
   }
   const double render_s = process_cpu_seconds() - cpu0;
   cpu0 = process_cpu_seconds();
   size_t bytes = 0;
-  for (int64_t i = 0; i < *frames; ++i) {
+  for (int64_t i = 0; i < frames; ++i) {
     env.set_pose(envs::kitchen::kOrange, i % 2 == 0 ? moved : pose);
     bytes += env.observe().data.size();
   }
   const double crop_s = process_cpu_seconds() - cpu0;
   std::printf("%-34s %12.1f\n", "render fps (320x240 colour + ids)",
-              static_cast<double>(*frames) / render_s);
+              static_cast<double>(frames) / render_s);
   std::printf("%-34s %12.1f   (%zu crop bytes)\n", "observe fps (render + boxes + crops)",
-              static_cast<double>(*frames) / crop_s, bytes);
+              static_cast<double>(frames) / crop_s, bytes);
   return kExitOk;
 }
 

@@ -16,9 +16,8 @@ int cmd_completion(const Context& ctx) {
                     "options from each command's --help. Use:\n"
                     "  source <(build/rpn completion bash)");
   parser.positional(1, 1, "shell: bash");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
   if (flags->positional()[0] != "bash") {
     return report_error("completion",
                         Error{"shell '" + flags->positional()[0] + "' is not supported (bash)"});

@@ -6,7 +6,7 @@
 
 #include "commands.h"
 #include "flags.h"
-#include "planner_select.h"
+#include "planner_flags.h"
 #include "rpn/base/files.h"
 #include "rpn/base/provenance.h"
 #include "rpn/eval/evaluate.h"
@@ -32,29 +32,19 @@ int cmd_eval(const Context& ctx) {
               "grid ablation: the reference's frozen distractor doors (docs/decisions.md A-1)")
       .toggle("progress", "show a progress bar on stderr");
   add_planner_flags(parser);
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
-  auto task = flags->require("task");
-  if (!task.ok()) return report_error("eval", task.error());
-  auto probe = ctx.tasks.make(*task);
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
+  auto probe = task_env(*flags, ctx);
   if (!probe.ok()) return report_error("eval", probe.error());
 
   eval::EvalOptions options;
-  auto trials = flags->get_int("trials", 1, 10'000'000);
-  auto seeds = flags->get_int("seeds", 1, 1000);
-  auto seed = flags->get_seed("seed");
-  if (!seed.ok()) return report_error("eval", seed.error());
-  auto workers = flags->get_int("workers", 1, 256);
-  auto calls = flags->get_int("max-calls", 0, 1'000'000);
-  for (const auto* r : {&trials, &seeds, &workers, &calls}) {
-    if (!r->ok()) return report_error("eval", r->error());
-  }
-  options.trials = static_cast<int>(*trials);
-  options.seeds = static_cast<int>(*seeds);
-  options.first_seed = *seed;
-  options.workers = static_cast<int>(*workers);
-  options.max_planner_calls = static_cast<int>(*calls);
+  FlagReader r(*flags);
+  r.read_seed("seed", options.first_seed)
+      .read("trials", options.trials, 1, 10'000'000)
+      .read("seeds", options.seeds, 1, 1000)
+      .read("workers", options.workers, 1, 256)
+      .read("max-calls", options.max_planner_calls, 0, 1'000'000);
+  if (!r.ok()) return report_error("eval", r.error());
   options.progress = flags->has("progress");
   options.freeze_distractors = flags->has("freeze-distractors");
   if (auto st = options.validate(); !st.ok()) return report_error("eval", st.error());
@@ -66,11 +56,10 @@ int cmd_eval(const Context& ctx) {
       return report_error("eval", st.error());
     }
   }
-  (*probe)->reset(0);  // a valid state for the checkpoint's observation-shape check
   auto planner = select_planner(*flags, **probe);
   if (!planner.ok()) return report_error("eval", planner.error());
 
-  const std::string task_name = *task;
+  const std::string task_name = *flags->get("task");
   const auto& registry = ctx.tasks;
   auto report = eval::evaluate(
       options, [&registry, task_name]() { return registry.make(task_name); }, planner->factory);

@@ -31,38 +31,23 @@ int cmd_generate(const Context& ctx) {
              "grid ablation: K task draws, each over demos/K layouts (the reference's tasks x "
              "episodes, A-2); 0 = a task per demonstration",
              "0");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
   data::GenerateOptions o;
-  auto task = flags->require("task");
-  if (!task.ok()) return report_error("generate", task.error());
-  o.task = *task;
-  auto demos = flags->get_int("demos", 1, 100'000'000);
-  if (!demos.ok()) return report_error("generate", demos.error());
-  o.demos = *demos;
-  auto out = flags->require("out");
-  if (!out.ok()) return report_error("generate", out.error());
-  o.out = *out;
-  auto seed = flags->get_seed("seed");
-  if (!seed.ok()) return report_error("generate", seed.error());
-  o.seed = *seed;
-  auto workers = flags->get_int("workers", 1, 256);
-  if (!workers.ok()) return report_error("generate", workers.error());
-  o.workers = static_cast<int>(*workers);
-  auto shard = flags->get_int("shard-size", 1, 1'000'000);
-  if (!shard.ok()) return report_error("generate", shard.error());
-  o.shard_size = static_cast<int>(*shard);
-  auto tries = flags->get_int("max-tries", 1, 1'000'000);
-  if (!tries.ok()) return report_error("generate", tries.error());
-  o.max_tries = static_cast<int>(*tries);
+  FlagReader r(*flags);
+  r.require("task", o.task)
+      .read("demos", o.demos, 1, 100'000'000)
+      .require("out", o.out)
+      .read_seed("seed", o.seed)
+      .read("workers", o.workers, 1, 256)
+      .read("shard-size", o.shard_size, 1, 1'000'000)
+      .read("max-tries", o.max_tries, 1, 1'000'000)
+      .read("tasks", o.tasks, 0, 100'000'000);
+  if (!r.ok()) return report_error("generate", r.error());
   o.force = flags->has("force");
   o.quiet = flags->has("quiet");
   o.teleport = flags->has("teleport");
   o.freeze_distractors = flags->has("freeze-distractors");
-  auto tasks = flags->get_int("tasks", 0, 100'000'000);
-  if (!tasks.ok()) return report_error("generate", tasks.error());
-  o.tasks = *tasks;
 
   auto stats = data::generate_dataset(ctx.tasks, o);
   if (!stats.ok()) return report_error("generate", stats.error());

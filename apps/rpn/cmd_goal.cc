@@ -16,9 +16,8 @@ int cmd_goal(const Context& ctx) {
   parser.value("domain", "a registered domain: doorkey, roomgoal, kitchen")
       .value("domain-file", "a domain as a JSON file (docs/data-format.md)")
       .positional(1, 1, "the goal text");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
   if (flags->has("domain") == flags->has("domain-file")) {
     return report_error("goal", Error{"give exactly one of --domain and --domain-file"});
   }

@@ -9,9 +9,8 @@ namespace rpn::cli {
 
 int cmd_list(const Context& ctx) {
   FlagParser parser("list", "", "List the tasks (for --task) and domains (for --domain).");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
   std::printf("tasks:\n");
   for (const auto& t : ctx.tasks.tasks()) {
     std::printf("  %-16s %-9s %s\n", t.name.c_str(), t.domain.c_str(), t.description.c_str());

@@ -6,7 +6,7 @@
 
 #include "commands.h"
 #include "flags.h"
-#include "planner_select.h"
+#include "planner_flags.h"
 #include "rpn/base/files.h"
 #include "rpn/eval/episode_record.h"
 
@@ -27,31 +27,22 @@ int cmd_plan(const Context& ctx) {
       .value("frames", "directory for one PNG per primitive step and episode.gif")
       .value("html", "directory for the frames, episode.gif and index.html (an episode viewer)");
   add_planner_flags(parser);
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
-  auto task = flags->require("task");
-  if (!task.ok()) return report_error("plan", task.error());
-  auto env_r = ctx.tasks.make(*task);
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
+  auto env_r = task_env(*flags, ctx);
   if (!env_r.ok()) return report_error("plan", env_r.error());
   envs::Env& env = **env_r;
-  auto seed = flags->get_seed("seed");
-  if (!seed.ok()) return report_error("plan", seed.error());
-  auto trial = flags->get_int("trial", 0, int64_t{1} << 40);
-  auto calls = flags->get_int("max-calls", 0, 1'000'000);
-  for (const auto* r : {&trial, &calls}) {
-    if (!r->ok()) return report_error("plan", r->error());
-  }
-  env.reset(0);  // a valid state for the checkpoint's observation-shape check
+  eval::RecordOptions o;
+  FlagReader r(*flags);
+  r.read_seed("seed", o.seed)
+      .read("trial", o.trial, 0, int64_t{1} << 40)
+      .read("max-calls", o.max_planner_calls, 0, 1'000'000);
+  if (!r.ok()) return report_error("plan", r.error());
   auto sel = select_planner(*flags, env);
   if (!sel.ok()) return report_error("plan", sel.error());
   auto inner = sel->factory();
   if (!inner.ok()) return report_error("plan", inner.error());
 
-  eval::RecordOptions o;
-  o.seed = static_cast<uint64_t>(*seed);
-  o.trial = *trial;
-  o.max_planner_calls = static_cast<int>(*calls);
   if (flags->has("frames")) o.dir = *flags->get("frames");
   o.html = flags->has("html");
   if (o.html) {
@@ -68,7 +59,7 @@ int cmd_plan(const Context& ctx) {
     }
   }
   o.print = [](const std::string& text) { std::fputs(text.c_str(), stdout); };
-  // The instance is the same draw as `rpn eval` trial T of seed S (expert-solvable, G3).
+  // The instance is the same draw as `rpn eval` trial T of seed S (eval::draw_trial, E-6).
   auto rec = eval::record_episode(env, **inner, o);
   if (!rec.ok()) return report_error("plan", rec.error(), kExitFailure);
   return kExitOk;

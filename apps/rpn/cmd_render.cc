@@ -52,9 +52,8 @@ int cmd_render(const Context& ctx) {
       .value("out", "PNG file to write")
       .toggle("expert", "run the expert, then draw the final state")
       .toggle("episode", "with --out: an animated GIF of the expert's episode (OUT.gif)");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
   auto task = flags->require("task");
   if (!task.ok()) return report_error("render", task.error());
   auto seed = flags->get_seed("seed");

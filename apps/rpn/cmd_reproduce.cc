@@ -49,9 +49,10 @@ Result<Target> pick_scale(const std::string& what, const Flags& flags) {
 int run_ablations(const Context& ctx, const Flags& flags, const reproduce::ReproduceOptions& o) {
   reproduce::AblationOptions a;
   a.base = o;
-  auto seeds = flags.get_int("train-seeds", 1, 100);
-  if (!seeds.ok()) return report_error("reproduce", seeds.error());
-  a.train_seeds = static_cast<int>(*seeds);
+  FlagReader r(flags);
+  if (!r.read("train-seeds", a.train_seeds, 1, 100).ok()) {
+    return report_error("reproduce", r.error());
+  }
   if (flags.has("settings")) {
     std::string list = *flags.get("settings");
     for (size_t start = 0; start <= list.size();) {
@@ -109,9 +110,8 @@ int cmd_reproduce(const Context& ctx) {
              "freeze-distractors, tasks, preimage-loss, dummy-rows, tie-break, serialization)")
       .toggle("force", "redo every stage")
       .toggle("quiet", "no progress bars (stage lines are still printed)");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
   const std::string what = flags->positional()[0];
   if (what != "grid" && what != "kitchen" && what != "ablations") {
     return report_error(
@@ -127,18 +127,14 @@ int cmd_reproduce(const Context& ctx) {
   reproduce::ReproduceOptions o;
   o.out = flags->has("out") ? *flags->get("out") : "results/" + what;
   o.scale = target->scale;
-  auto workers = flags->get_int("workers", 1, 64);
-  if (!workers.ok()) return report_error("reproduce", workers.error());
-  auto seed = flags->get_seed("seed");
-  if (!seed.ok()) return report_error("reproduce", seed.error());
-  auto jobs = flags->get_int("train-jobs", 0, 64);
-  if (!jobs.ok()) return report_error("reproduce", jobs.error());
-  auto epochs = flags->get_int("epochs", 0, 1000);
-  if (!epochs.ok()) return report_error("reproduce", epochs.error());
-  if (*epochs > 0) o.scale.epochs = static_cast<int>(*epochs);
-  o.workers = static_cast<int>(*workers);
-  o.train_jobs = static_cast<int>(*jobs);
-  o.seed = static_cast<uint64_t>(*seed);
+  int epochs = 0;
+  FlagReader r(*flags);
+  r.read("workers", o.workers, 1, 64)
+      .read_seed("seed", o.seed)
+      .read("train-jobs", o.train_jobs, 0, 64)
+      .read("epochs", epochs, 0, 1000);
+  if (!r.ok()) return report_error("reproduce", r.error());
+  if (epochs > 0) o.scale.epochs = epochs;
   o.paper = flags->has("paper") ? std::filesystem::path(*flags->get("paper"))
             : kitchen           ? reproduce::default_paper_kitchen_path()
                                 : reproduce::default_paper_grid_path();

@@ -3,8 +3,9 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
-#include <sstream>
+#include <stdexcept>
 
 #include "commands.h"
 #include "flags.h"
@@ -17,9 +18,7 @@ namespace {
 
 Result<std::vector<int>> parse_widths(const std::string& text) {
   std::vector<int> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
+  for (const std::string& item : split_list(text)) {
     try {
       size_t used = 0;
       const int v = std::stoi(item, &used);
@@ -33,9 +32,8 @@ Result<std::vector<int>> parse_widths(const std::string& text) {
   return out;
 }
 
-}  // namespace
-
-int cmd_train(const Context& ctx) {
+// The flags of `rpn train`, in the order --help lists them.
+FlagParser train_parser() {
   FlagParser parser(
       "train", "--model rpn|ss-only|rp-only|e2e --data D.h5 --val V.h5 --out DIR [options]",
       "Train a planner network (learning.md 2-4): Adam, per-epoch validation on the held-out "
@@ -85,80 +83,77 @@ int cmd_train(const Context& ctx) {
              "0")
       .toggle("force", "replace an existing run directory")
       .toggle("quiet", "no progress bar");
-  int exit_code = kExitOk;
-  auto flags = parse_or_exit(parser, ctx, exit_code);
-  if (!flags) return exit_code;
+  return parser;
+}
 
-  // Flags -> TrainOptions, validated once.
-  train::TrainOptions opts;
-  auto kind = models::parse_model_kind(*flags->get("model"));
-  if (!kind.ok()) return report_error("train", Error{"--model: " + kind.error().message});
+// Flags -> TrainOptions, validated once, the data options and the two datasets' paths. Errors
+// in the order read.
+Status read_train_flags(const Flags& flags, train::TrainOptions& opts,
+                        train::TrainDataOptions& data_opts, std::filesystem::path& data,
+                        std::filesystem::path& val) {
+  auto kind = models::parse_model_kind(*flags.get("model"));
+  if (!kind.ok()) return Error{"--model: " + kind.error().message};
   opts.kind = *kind;
-  auto data_path = flags->require("data");
-  if (!data_path.ok()) return report_error("train", data_path.error());
-  auto val_path = flags->require("val");
-  if (!val_path.ok()) return report_error("train", val_path.error());
-  auto out = flags->require("out");
-  if (!out.ok()) return report_error("train", out.error());
-  opts.out = *out;
-  auto epochs = flags->get_int("epochs", 1, 100000);
-  auto seed = flags->get_seed("seed");
-  auto batch = flags->get_int("batch", 1, 65536);
-  auto lr = flags->get_double("lr", 1e-9, 10.0);
-  auto workers = flags->get_int("workers", 0, 64);
-  auto threads = flags->get_int("threads", 1, 64);
-  auto stop = flags->get_int("stop-after", 0, 100000);
-  auto data_mib = flags->get_int("data-memory-mib", 0, 1 << 20);
-  auto freeze = flags->get_int("freeze-encoder-after", 0, 100000);
-  auto resume_from = flags->get_int("resume-from", 0, 100000);
-  auto frozen_lr = flags->get_double("frozen-lr", 0.0, 10.0);
-  for (const auto* r : {&epochs, &batch, &workers, &threads, &stop, &data_mib, &freeze,
-                        &resume_from}) {
-    if (!r->ok()) return report_error("train", r->error());
-  }
-  if (!seed.ok()) return report_error("train", seed.error());
-  if (!lr.ok()) return report_error("train", lr.error());
-  if (!frozen_lr.ok()) return report_error("train", frozen_lr.error());
-  opts.epochs = static_cast<int>(*epochs);
-  opts.seed = *seed;
-  opts.batch_size = static_cast<int>(*batch);
-  opts.lr = *lr;
-  opts.workers = static_cast<int>(*workers);
-  opts.threads = static_cast<int>(*threads);
-  opts.stop_after = static_cast<int>(*stop);
-  opts.freeze_encoder_after = static_cast<int>(*freeze);
-  opts.frozen_lr = *frozen_lr;
-  opts.resume_from = static_cast<int>(*resume_from);
-  opts.resume = flags->has("resume") || opts.resume_from > 0;
-  opts.force = flags->has("force");
-  opts.quiet = flags->has("quiet");
-  if (flags->has("hidden")) {
-    auto w = parse_widths(*flags->get("hidden"));
-    if (!w.ok()) return report_error("train", w.error());
+  int64_t data_mib = 0;
+  FlagReader r(flags);
+  r.require("data", data)
+      .require("val", val)
+      .require("out", opts.out)
+      .read("epochs", opts.epochs, 1, 100000)
+      .read("batch", opts.batch_size, 1, 65536)
+      .read("workers", opts.workers, 0, 64)
+      .read("threads", opts.threads, 1, 64)
+      .read("stop-after", opts.stop_after, 0, 100000)
+      .read("data-memory-mib", data_mib, 0, 1 << 20)
+      .read("freeze-encoder-after", opts.freeze_encoder_after, 0, 100000)
+      .read("resume-from", opts.resume_from, 0, 100000)
+      .read_seed("seed", opts.seed)
+      .read("lr", opts.lr, 1e-9, 10.0)
+      .read("frozen-lr", opts.frozen_lr, 0.0, 10.0);
+  if (!r.ok()) return r.error();
+  opts.resume = flags.has("resume") || opts.resume_from > 0;
+  opts.force = flags.has("force");
+  opts.quiet = flags.has("quiet");
+  if (flags.has("hidden")) {
+    auto w = parse_widths(*flags.get("hidden"));
+    if (!w.ok()) return w.error();
     opts.hidden = *w;
   }
-  const std::string null_input = *flags->get("goal-null-input");
+  const std::string null_input = *flags.get("goal-null-input");
   if (null_input == "on" || null_input == "off") {
     opts.goal_null_input = null_input == "on";
   } else if (null_input != "auto") {
-    return report_error("train", Error{"--goal-null-input: '" + null_input +
-                                       "' is not one of on, off, auto"});
+    return Error{"--goal-null-input: '" + null_input + "' is not one of on, off, auto"};
   }
-  auto sampler = train::parse_sampler(*flags->get("sampler"));
-  if (!sampler.ok()) return report_error("train", sampler.error());
+  auto sampler = train::parse_sampler(*flags.get("sampler"));
+  if (!sampler.ok()) return sampler.error();
   opts.sampler = *sampler;
-  auto preimage_loss = train::parse_preimage_loss(*flags->get("preimage-loss"));
-  if (!preimage_loss.ok()) return report_error("train", preimage_loss.error());
+  auto preimage_loss = train::parse_preimage_loss(*flags.get("preimage-loss"));
+  if (!preimage_loss.ok()) return preimage_loss.error();
   opts.preimage_loss = *preimage_loss;
-  opts.dummy_dependency_rows = flags->has("dummy-dependency-rows");
-  if (auto st = opts.validate(); !st.ok()) return report_error("train", st.error());
-  train::TrainDataOptions data_opts;
-  if (flags->has("cache-dir")) data_opts.store.cache_dir = *flags->get("cache-dir");
+  opts.dummy_dependency_rows = flags.has("dummy-dependency-rows");
+  RPN_RETURN_IF_ERROR(opts.validate());
+  if (flags.has("cache-dir")) data_opts.store.cache_dir = *flags.get("cache-dir");
   data_opts.store.quiet = opts.quiet;
-  data_opts.store.memory_limit_bytes = *data_mib << 20;
+  data_opts.store.memory_limit_bytes = data_mib << 20;
+  return ok_status();
+}
+
+}  // namespace
+
+int cmd_train(const Context& ctx) {
+  const FlagParser parser = train_parser();
+  const ParsedFlags flags(parser, ctx);
+  if (flags.done()) return flags.exit_code();
+  train::TrainOptions opts;
+  train::TrainDataOptions data_opts;
+  std::filesystem::path data, val;
+  if (auto st = read_train_flags(*flags, opts, data_opts, data, val); !st.ok()) {
+    return report_error("train", st.error());
+  }
 
   // Datasets, streamed: same domain and sizes.
-  auto in = train::open_train_inputs(*data_path, *val_path, data_opts);
+  auto in = train::open_train_inputs(data, val, data_opts);
   if (!in.ok()) return report_error("train", in.error());
 
   auto report = train::train_model(opts, *in);

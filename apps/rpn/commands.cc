@@ -14,18 +14,21 @@ int report_error(std::string_view command, const Error& error, int code) {
   return code;
 }
 
-std::optional<Flags> parse_or_exit(const FlagParser& parser, const Context& ctx, int& exit_code) {
+ParsedFlags::ParsedFlags(const FlagParser& parser, const Context& ctx) {
   auto flags = parser.parse(ctx.args);
   if (!flags.ok()) {
-    exit_code = report_error(parser.command(), flags.error());
-    return std::nullopt;
-  }
-  if (flags->help_requested()) {
+    exit_code_ = report_error(parser.command(), flags.error());
+  } else if (flags->help_requested()) {
     std::printf("%s", parser.help().c_str());
-    exit_code = kExitOk;
-    return std::nullopt;
+  } else {
+    flags_ = std::move(flags).value();
   }
-  return std::move(flags).value();
+}
+
+Result<std::unique_ptr<envs::Env>> task_env(const Flags& flags, const Context& ctx) {
+  auto task = flags.require("task");
+  if (!task.ok()) return task.error();
+  return ctx.tasks.make(*task);
 }
 
 const std::vector<Command>& all_commands() {

@@ -2,6 +2,7 @@
 // The rpn subcommands. Each lives in its own cmd_<name>.cc and is listed once in commands.cc.
 // Exit codes (docs/cli.md): 0 ok, 1 runtime failure, 2 usage or input error, 70 internal error.
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -28,9 +29,28 @@ struct Context {
 // Prints "rpn <command>: <message>" on one line to stderr and returns `code`.
 int report_error(std::string_view command, const Error& error, int code = kExitUsage);
 
-// Parses a command's flags. nullopt means "return exit_code now": after printing --help
-// (kExitOk), or after reporting a usage error as one line "rpn <command>: ..." (kExitUsage).
-std::optional<Flags> parse_or_exit(const FlagParser& parser, const Context& ctx, int& exit_code);
+// A command's flags, parsed from ctx.args. done() means "return exit_code() now": after printing
+// --help (kExitOk), or after reporting a usage error as one line "rpn <command>: ..."
+// (kExitUsage).
+//
+//   const ParsedFlags flags(parser, ctx);
+//   if (flags.done()) return flags.exit_code();
+//   auto task = flags->require("task");
+class ParsedFlags {
+ public:
+  ParsedFlags(const FlagParser& parser, const Context& ctx);
+  bool done() const { return !flags_.has_value(); }
+  int exit_code() const { return exit_code_; }
+  const Flags& operator*() const { return *flags_; }
+  const Flags* operator->() const { return &*flags_; }
+
+ private:
+  std::optional<Flags> flags_;
+  int exit_code_ = kExitOk;
+};
+
+// The env of the task that the required --task names. Errors: --task missing, an unknown task.
+Result<std::unique_ptr<envs::Env>> task_env(const Flags& flags, const Context& ctx);
 
 struct Command {
   std::string name;

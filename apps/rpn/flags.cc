@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -178,6 +179,33 @@ Result<double> Flags::get_double(std::string_view name, double min, double max) 
     return Error{fmt::format("option '--{}': {} is outside [{}, {}]", name, v, min, max)};
   }
   return v;
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) out.push_back(item);
+  return out;
+}
+
+FlagReader& FlagReader::read(std::string_view name, double& field, double min, double max) {
+  if (auto v = step(flags_.get_double(name, min, max))) field = *v;
+  return *this;
+}
+
+FlagReader& FlagReader::read_seed(std::string_view name, uint64_t& field) {
+  if (auto v = step(flags_.get_seed(name))) field = *v;
+  return *this;
+}
+
+FlagReader& FlagReader::require(std::string_view name, std::string& field) {
+  if (auto v = step(flags_.require(name))) field = std::move(*v);
+  return *this;
+}
+
+FlagReader& FlagReader::require(std::string_view name, std::filesystem::path& field) {
+  if (auto v = step(flags_.require(name))) field = std::move(*v);
+  return *this;
 }
 
 }  // namespace rpn::cli

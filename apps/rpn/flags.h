@@ -3,7 +3,9 @@
 // Unknown flags, missing values and out-of-range numbers are errors that name the flag; the
 // command maps them to exit code 2. Flags parse into the library's Options structs at the edge.
 
+#include <concepts>
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -62,6 +64,52 @@ class Flags {
   std::vector<std::pair<std::string, std::string>> given_;     // name -> value ("" for toggles)
   std::vector<std::pair<std::string, std::string>> defaults_;  // name -> default
   std::vector<std::string> positional_;
+};
+
+// A comma-separated flag value as std::getline splits it: "a,,b," -> {"a", "", "b"} (a trailing
+// comma adds no empty item; "" gives none).
+std::vector<std::string> split_list(const std::string& text);
+
+// Typed reads of flags into an options struct (docs/decisions.md CLI-1): each read parses and
+// range-checks with the messages of require / get_int / get_double / get_seed, then assigns.
+// After the first error the later reads are skipped, so the error reported is the first in
+// reading order.
+//
+//   FlagReader r(*flags);
+//   r.read("epochs", opts.epochs, 1, 100000).read_seed("seed", opts.seed).require("out", opts.out);
+//   if (!r.ok()) return report_error("train", r.error());
+class FlagReader {
+ public:
+  explicit FlagReader(const Flags& flags) : flags_(flags) {}
+
+  template <std::integral T>
+  FlagReader& read(std::string_view name, T& field, int64_t min, int64_t max) {
+    if (auto v = step(flags_.get_int(name, min, max))) field = static_cast<T>(*v);
+    return *this;
+  }
+  FlagReader& read(std::string_view name, double& field, double min, double max);
+  FlagReader& read_seed(std::string_view name, uint64_t& field);
+  // The flag's value, which must be non-empty.
+  FlagReader& require(std::string_view name, std::string& field);
+  FlagReader& require(std::string_view name, std::filesystem::path& field);
+
+  bool ok() const { return !error_.has_value(); }
+  const Error& error() const { return *error_; }
+
+ private:
+  // The value of `r`, or nullopt after keeping its error (or after an earlier one).
+  template <typename T>
+  std::optional<T> step(Result<T> r) {
+    if (error_) return std::nullopt;
+    if (!r.ok()) {
+      error_ = r.error();
+      return std::nullopt;
+    }
+    return std::move(r).value();
+  }
+
+  const Flags& flags_;
+  std::optional<Error> error_;
 };
 
 }  // namespace rpn::cli
