@@ -21,8 +21,10 @@ int bench_grid(const Context& ctx) {
   const ParsedFlags flags(parser, ctx);
   if (flags.done()) return flags.exit_code();
   int n = 0;
-  FlagReader r(*flags);
-  if (!r.read("demos", n, 1, 100'000'000).ok()) return report_error("bench grid", r.error());
+  FlagReader reader(*flags);
+  if (!reader.read("demos", n, 1, 100'000'000).ok()) {
+    return report_error("bench grid", reader.error());
+  }
   auto made = envs::grid::make_grid_env(*flags->get("task"));
   if (!made.ok()) return report_error("bench grid", made.error());
   envs::grid::GridEnv& env = **made;

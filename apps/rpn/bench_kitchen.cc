@@ -156,12 +156,12 @@ int bench_kitchen(const Context& ctx) {
   int demos = 0, planned = 0;
   int64_t frames = 0;
   uint64_t seed = 0;
-  FlagReader r(*flags);
-  r.read("demos", demos, 1, 1'000'000)
+  FlagReader reader(*flags);
+  reader.read("demos", demos, 1, 1'000'000)
       .read("planned-demos", planned, 0, 1'000'000)
       .read("frames", frames, 1, 1'000'000)
       .read_seed("seed", seed);
-  if (!r.ok()) return report_error("bench kitchen", r.error());
+  if (!reader.ok()) return report_error("bench kitchen", reader.error());
   const std::string task = *flags->get("task");
   auto spec = envs::kitchen::parse_task_name(task);
   if (!spec.ok() || ctx.tasks.find(task) == nullptr) {
