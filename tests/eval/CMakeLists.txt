@@ -12,5 +12,5 @@ rpn_add_test(eval_select_tests SOURCES planner_select_test.cc
   DEPS rpn_eval_select rpn_envs_grid)
 if(RPN_WITH_TORCH)
   rpn_add_test(eval_select_model_tests SOURCES planner_select_model_test.cc
-    DEPS rpn_eval_select rpn_planning_learned rpn_models rpn_envs_grid)
+    DEPS rpn_eval_select rpn_planning_learned rpn_models rpn_envs_grid rpn_test_support_torch)
 endif()

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "planning/learned_fixtures.h"
+#include "support/learned_fixtures.h"
 #include "rpn/base/hash.h"
 #include "rpn/envs/grid/grid_tasks.h"
 #include "rpn/eval/select/planner_select.h"
@@ -17,7 +17,7 @@ TEST(SelectModelPlanner, PlannerAndProvenanceFromTheCheckpoint) {
   auto env = envs::grid::make_grid_env("doorkey-d2");
   ASSERT_TRUE(env.ok());
   (*env)->reset(0);
-  const auto path = planning::learned::save_model(dir, models::ModelKind::kSsOnly, **env, 3);
+  const auto path = rpn::testing::save_model(dir, models::ModelKind::kSsOnly, **env, 3);
   PlannerChoice c;
   c.model = path;
   auto sel = select_planner(c, **env);
