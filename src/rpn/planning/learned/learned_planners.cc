@@ -105,7 +105,7 @@ Result<std::unique_ptr<Net>> make_net(const PlannerModel& m) {
 float p_true(float l0, float l1) { return 1.0f / (1.0f + std::exp(l0 - l1)); }
 
 // Argmax per cell of (E x P x 3) logits, first index on ties -> classes (E x P).
-std::vector<uint8_t> argmax_classes(const std::vector<float>& logits) {
+std::vector<uint8_t> argmax_classes(std::span<const float> logits) {
   std::vector<uint8_t> c(logits.size() / 3);
   for (size_t i = 0; i < c.size(); ++i) {
     const float* l = &logits[3 * i];
@@ -123,14 +123,7 @@ std::vector<uint8_t> decode_focus(std::span<const float> logits, std::span<const
                                   DecodeOptions decode) {
   RPN_CHECK(logits.size() == 3 * goal.size(), "decode_focus: {} logits for {} cells",
             logits.size(), goal.size());
-  std::vector<uint8_t> c(goal.size());
-  for (size_t i = 0; i < c.size(); ++i) {
-    const float* l = &logits[3 * i];
-    uint8_t best = 0;
-    if (l[1] > l[best]) best = 1;
-    if (l[2] > l[best]) best = 2;
-    c[i] = best;
-  }
+  std::vector<uint8_t> c = argmax_classes(logits);
   if (!decode.nonempty_focus || std::any_of(c.begin(), c.end(), [](uint8_t k) { return k != 2; }))
     return c;
   size_t best = c.size();
