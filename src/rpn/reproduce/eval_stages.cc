@@ -185,10 +185,16 @@ Result<json> replay_pick(const StageCache& cache, envs::Env& env, planning::Plan
     return Error{fmt::format("seed {} trial {}: {}", p.seed, p.trial, rec.error().message)};
   }
   const eval::EpisodeResult& ep = rec->result;
+  const std::string outcome(eval::outcome_key(ep.outcome));
+  if (outcome != p.expected) {  // e.g. a motion plan cut by its wall-time cap (K-16)
+    cache.log(fmt::format("        episodes {} {}: seed {} trial {} replayed to {}, the "
+                          "evaluation recorded {}",
+                          s.task, s.planner, p.seed, p.trial, outcome, p.expected));
+  }
   return json{{"seed", p.seed},
               {"trial", p.trial},
               {"expected", p.expected},
-              {"outcome", std::string(eval::outcome_key(ep.outcome))},
+              {"outcome", outcome},
               {"detail", ep.detail},
               {"planner_calls", ep.planner_calls},
               {"macros", ep.macros},
@@ -248,12 +254,6 @@ Result<json> run_episode_stage(StageCache& cache, const envs::TaskRegistry& regi
           if (!planner.ok()) return planner.error();
           auto entry = replay_pick(cache, **env, **planner, s, p, max_calls, dir);
           if (!entry.ok()) return entry.error();
-          const std::string outcome = (*entry)["outcome"].get<std::string>();
-          if (outcome != p.expected) {  // e.g. a motion plan cut by its wall-time cap (K-16)
-            cache.log(fmt::format("        episodes {} {}: seed {} trial {} replayed to {}, the "
-                                  "evaluation recorded {}",
-                                  s.task, s.planner, p.seed, p.trial, outcome, p.expected));
-          }
           list.push_back(std::move(*entry));
         }
         json eval_paths = json::array();
